@@ -30,7 +30,7 @@ import numpy as np
 
 from .errors import InputError
 from .models import Model, get_model
-from .modes import ModalSweep, _classify_wcbm, sweep
+from .modes import ModalSweep, sweep
 from .parameters import ParameterSet
 
 #: The index names, in the order of the CLI's JSON output.
@@ -319,12 +319,8 @@ def _cluster_real(data: dict[str, np.ndarray], modes: list[str]) -> dict[str, np
     a pair's roots: > 0 real, < 0 complex)."""
     out: dict[str, np.ndarray] = {}
     if "slow:1" in data:
-        roots = _quartic(data["slow:1"], data["slow:2"], data["slow:3"], data["slow:4"])
-        named, _ = _classify_wcbm(roots)
-        out["weave"] = named["weave"].real.max(axis=-1)
-        out["capsize"] = named["capsize"].real[..., 0]
-        out["split:weave"] = ((named["weave"][..., 0] - named["weave"][..., 1]) ** 2).real
-        out["split:capsize"] = ((named["capsize"][..., 0] - named["castor"][..., 0]) ** 2).real
+        out["weave"], out["capsize"], out["split:weave"], out["split:capsize"] = _slow_modes(
+            data["slow:1"], data["slow:2"], data["slow:3"], data["slow:4"])
     if "wobble:1" in data:
         c1, c2 = data["wobble:1"], data["wobble:2"]
         disc = 0.25 * c1**2 - c2
@@ -333,55 +329,73 @@ def _cluster_real(data: dict[str, np.ndarray], modes: list[str]) -> dict[str, np
     return {k: v for k, v in out.items() if k.split(":")[-1] in modes or k in modes}
 
 
-def _quartic(a3: np.ndarray, a2: np.ndarray, a1: np.ndarray, a0: np.ndarray) -> np.ndarray:
-    """Roots of x^4 + a3 x^3 + a2 x^2 + a1 x + a0 (real coefficients, batched): (..., 4) complex;
-    real roots have an exactly zero imaginary part."""
-    s = a3 / 4.0
-    p = a2 - 6 * s * s
-    q = a1 - 2 * a2 * s + 8 * s**3
-    r = a0 - a1 * s + a2 * s * s - 3 * s**4
-    # resolvent cubic m^3 + p m^2 + (p^2/4 - r) m - q^2/8 = 0: its largest real root
-    c1, c2, c3 = p, 0.25 * p * p - r, -0.125 * q * q
-    a = c1 / 3.0
-    pp = c2 - c1 * a
-    qq = 2 * a**3 - a * c2 + c3
-    disc = (0.5 * qq) ** 2 + (pp / 3.0) ** 3
-    sq = np.sqrt(np.maximum(disc, 0.0))
-    A = -np.sign(qq) * np.cbrt(np.abs(0.5 * qq) + sq)
-    B = np.where(A != 0, -pp / (3 * np.where(A == 0, 1.0, A)), 0.0)
-    rr = 2 * np.sqrt(np.maximum(-pp / 3.0, 0.0))
-    cosarg = np.where(rr > 0, 4 * qq / np.where(rr > 0, -rr**3, 1.0), 0.0)
-    m = np.where(disc > 0, A + B, rr * np.cos(np.arccos(np.clip(cosarg, -1, 1)) / 3.0)) - a
-    # polish m (Newton on the resolvent)
-    for _ in range(1):
-        f = ((m + c1) * m + c2) * m + c3
-        df = (3 * m + 2 * c1) * m + c2
-        m = m - np.where(df != 0, f / np.where(df == 0, 1, df), 0)
-    m = np.maximum(m, 0.0)
-    sig = np.sqrt(2 * m)
-    small = sig < 1e-12 * (1 + np.abs(p))
-    t = np.where(small, 0.0, q / (2 * np.where(small, 1.0, sig)))
-    # factors y^2 - sig y + (p/2 + m + t), y^2 + sig y + (p/2 + m - t); biquadratic when sig ~ 0
-    bq = np.sqrt((p * p - 4 * r).astype(complex))
-    b1, c1f = np.where(small, 0.0, -sig), np.where(small, 0.5 * (p - bq.real), 0.5 * p + m + t)
-    b2, c2f = np.where(small, 0.0, sig), np.where(small, 0.5 * (p + bq.real), 0.5 * p + m - t)
-    out = []
-    for b, c in ((b1, c1f), (b2, c2f)):
-        d = b * b - 4 * c
-        sr = np.sqrt(np.abs(d))
-        re_real = np.stack([(-b + sr) / 2, (-b - sr) / 2], -1)
-        cplx = np.stack([-b / 2 + 0.5j * sr, -b / 2 - 0.5j * sr], -1)
-        out.append(np.where((d >= 0)[..., None], re_real + 0j, cplx))
-    y = np.concatenate(out, -1)
-    x = y - s[..., None]
-    # Newton polish on the quartic (keeps real roots real)
-    A3, A2, A1, A0 = (z[..., None] for z in (a3, a2, a1, a0))
-    for _ in range(1):
-        f = (((x + A3) * x + A2) * x + A1) * x + A0
-        df = ((4 * x + 3 * A3) * x + 2 * A2) * x + A1
-        step = np.where(np.abs(df) > 0, f / np.where(np.abs(df) > 0, df, 1), 0)
-        x = x - np.where(np.abs(step) < 1e-3 * (1 + np.abs(x)), step, 0)
-    return x
+def _slow_modes(a3, a2, a1, a0):
+    """The slow cluster's named values from its monic quartic x^4 + a3 x^3 + a2 x^2 + a1 x + a0
+    (batched): the real parts of the weave and the capsize and the split indicators ``split:weave``
+    and ``split:capsize``, named by the rule of :func:`pyvalidate.modes._classify_wcbm`.
+
+    Real arithmetic throughout: Ferrari's resolvent cubic gives the two real quadratic factors, and
+    each factor's discriminant is the squared difference of its two roots (< 0 for a complex pair),
+    so no complex roots, sorting or naming pass are needed."""
+    s = 0.25 * a3
+    s2 = s * s
+    p = a2 - 6.0 * s2
+    q = a1 - 2.0 * a2 * s + 8.0 * s2 * s
+    r = a0 - a1 * s + a2 * s2 - 3.0 * s2 * s2
+    # largest real root of the resolvent m^3 + p m^2 + (p^2/4 - r) m - q^2/8
+    c2, c3 = 0.25 * p * p - r, -0.125 * q * q
+    a = p / 3.0
+    pp = c2 - p * a
+    qq = (2.0 * a * a - c2) * a + c3
+    h = 0.5 * qq
+    k = pp / 3.0
+    disc = h * h + k * k * k
+    one = disc > 0
+    sq = np.sqrt(np.where(one, disc, 0.0))
+    A = np.cbrt(-h - np.copysign(sq, h))      # |A| >= |B|: no cancellation
+    B = np.where(A != 0, -k / np.where(A == 0, 1.0, A), 0.0)
+    nk = np.sqrt(np.maximum(-k, 0.0))
+    cosarg = np.clip(np.where(nk > 0, -h / np.where(nk > 0, nk * nk * nk, 1.0), 0.0), -1.0, 1.0)
+    trig = 2.0 * nk * np.cos(np.arccos(cosarg) / 3.0)
+    m = np.where(one, A + B, trig) - a
+    f = ((m + p) * m + c2) * m + c3              # one Newton step on the resolvent
+    df = (3.0 * m + 2.0 * p) * m + c2
+    m = np.maximum(m - np.where(df != 0, f / np.where(df == 0, 1.0, df), 0.0), 0.0)
+    sig = np.sqrt(2.0 * m)
+    small = sig < 1e-12 * (1.0 + np.abs(p))
+    t = np.where(small, 0.0, q / (2.0 * np.where(small, 1.0, sig)))
+    bq = np.sqrt(np.maximum(p * p - 4.0 * r, 0.0))
+    # factors y^2 + b1 y + e1 and y^2 + b2 y + e2, shifted back to x = y - s: x^2 + B x + C
+    b1 = np.where(small, 0.0, -sig)
+    e1 = np.where(small, 0.5 * (p - bq), 0.5 * p + m + t)
+    e2 = np.where(small, 0.5 * (p + bq), 0.5 * p + m - t)
+    b2 = -b1
+    d1 = b1 * b1 - 4.0 * e1                       # squared root differences of the factors
+    d2 = b2 * b2 - 4.0 * e2
+    c1r = -0.5 * b1 - s                           # centres (real parts of complex roots)
+    c2r = -0.5 * b2 - s
+    h1 = 0.5 * np.sqrt(np.abs(d1))
+    h2 = 0.5 * np.sqrt(np.abs(d2))
+    real1, real2 = d1 >= 0, d2 >= 0
+    # four real roots: weave = the two largest, capsize the third, castor the smallest
+    u1, u2, w1, w2 = c1r + h1, c1r - h1, c2r + h2, c2r - h2
+    top = np.maximum(u1, w1)
+    lo_top = np.minimum(u1, w1)
+    hi_bot = np.maximum(u2, w2)
+    second = np.maximum(lo_top, hi_bot)
+    third = np.minimum(lo_top, hi_bot)
+    bottom = np.minimum(u2, w2)
+    # one pair: it is the weave; the other factor's larger root is the capsize
+    # two pairs: the higher-frequency pair (more negative d) is the weave
+    first_is_weave = np.where(real1 & real2, True, np.where(real1 != real2, ~real1, d1 <= d2))
+    wc, wd = np.where(first_is_weave, c1r, c2r), np.where(first_is_weave, d1, d2)
+    oc, oh, od = np.where(first_is_weave, c2r, c1r), np.where(first_is_weave, h2, h1), np.where(first_is_weave, d2, d1)
+    four = real1 & real2
+    weave = np.where(four, top, wc)
+    split_w = np.where(four, (top - second) ** 2, wd)
+    capsize = np.where(four, third, np.where(od >= 0, oc + oh, oc))
+    split_c = np.where(four, (third - bottom) ** 2, od)
+    return weave, capsize, split_w, split_c
 
 
 def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: IndexSettings) -> _Scan:
@@ -425,10 +439,10 @@ def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
         np.logical_or.at(ambiguous, pieces.d[c], swc.ambiguous[:, 0])
         est = real_at(c, np.broadcast_to(sc, (c.size, 1)))
         bad = np.zeros(c.size, dtype=bool)
+        at_nodes = real_at(c, np.broadcast_to(sn, (c.size, Q)))
         for x in modes:
             true, guess = swc.real(x)[:, 0], est[x][:, 0]
-            relevant = (np.minimum(true, guess) <= s.atol) | (real_at(c, np.broadcast_to(sn, (c.size, Q)))[x]
-                                                              <= s.atol).any(axis=-1)
+            relevant = (np.minimum(true, guess) <= s.atol) | (at_nodes[x] <= s.atol).any(axis=-1)
             bad |= relevant & (np.abs(guess - true) > s.atol)
         if not bad.any():
             break

@@ -87,8 +87,9 @@ def _classify_wcbm(ev: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray]:
     the castor its conjugate, so both carry the merged pair's real part."""
     is_real = ev.imag == 0
     n_real = is_real.sum(axis=-1)
-    # reals first, by descending real part; complex roots last, by descending |imaginary part|
-    key = np.where(is_real, -ev.real, 1e12 - 2 * np.abs(ev.imag) - (ev.imag > 0))
+    # reals first, by descending real part; complex roots last, by descending |imaginary part| (a
+    # stable sort keeps each conjugate pair together, positive imaginary part first as LAPACK gives it)
+    key = np.where(is_real, -ev.real, 1e6 - np.abs(ev.imag))
     order = np.argsort(key, axis=-1, kind="stable")
     s = np.take_along_axis(ev, order, axis=-1)
     four = (n_real == 4)[..., None]

@@ -97,3 +97,34 @@ def test_every_model_is_named():
     for m in MODELS.values():
         sw = sweep(m, apply_design({}), np.array([m.v_min, 5.0]))
         assert set(sw.roots) == set(m.modes)
+
+
+def test_two_pairs_of_close_frequency_are_not_mixed():
+    """Two complex slow pairs whose frequencies differ by less than 1 rad/s (met on the hands-on
+    model, e.g. 3.259 and 3.301 rad/s): each mode keeps one conjugate pair. An earlier sort key let
+    the sign of the imaginary part outweigh the frequency and gave the weave a root of each pair."""
+    from pyvalidate.modes import _classify_wcbm
+    ev = np.array([0.1306 + 3.2590j, 0.1306 - 3.2590j, -3.8877 + 3.3013j, -3.8877 - 3.3013j])
+    named, ambiguous = _classify_wcbm(ev)
+    assert not ambiguous
+    np.testing.assert_array_equal(named["weave"], ev[2:])            # higher frequency: the weave
+    assert named["capsize"][0] == ev[0] and named["castor"][0] == ev[1]
+
+
+@pytest.mark.parametrize("model_id", list(MODELS))
+def test_slow_cluster_in_real_arithmetic_equals_naming_of_eigenvalues(model_id):
+    """The fast scan's closed form for the slow cluster (real Ferrari factors, no complex roots)
+    gives the real parts and split indicators of the naming of the true eigenvalues."""
+    from pyvalidate.indices import _node_data, _slow_modes
+    m = get_model(model_id)
+    rng = np.random.default_rng(7)
+    p = apply_design({d.name: rng.uniform(d.low, d.high, 60) for d in DORIA2019_TABLE2})
+    sw = sweep(m, p, np.linspace(m.v_min, 10.0, 121))
+    data = _node_data(sw, ["weave", "capsize"])
+    weave, capsize, split_w, split_c = _slow_modes(*(data[f"slow:{i}"] for i in range(1, 5)))
+    r = sw.roots
+    TOL = 1e-11  # relative to 1 + |value|: double-precision closed form against LAPACK
+    for got, want in ((weave, sw.real("weave")), (capsize, sw.real("capsize")),
+                      (split_w, ((r["weave"][..., 0] - r["weave"][..., 1]) ** 2).real),
+                      (split_c, ((r["capsize"][..., 0] - r["castor"][..., 0]) ** 2).real)):
+        assert np.max(np.abs(got - want) / (1 + np.abs(want))) < TOL
