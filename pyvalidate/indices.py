@@ -411,11 +411,19 @@ def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
     v0 = s.v_min
     h = (s.v_max - v0) / P
     V = np.concatenate([v0 + k * h + h * sn[:-1] for k in range(P)] + [np.array([s.v_max])])
-    sw = sweep(m, flat, V)
-    ambiguous = sw.ambiguous.any(axis=-1)
+    truth = _Truth(m, flat)
+    exact = truth.exact and Q >= 5        # the WCBM: exact polynomial data, degree 4 <= Q - 1
+    if exact:
+        data0 = truth.data(np.arange(n), V)
+        start = _cluster_real({k: v[:, :1] for k, v in data0.items()}, modes)
+        at_zero = {x: start[x][:, 0] for x in modes}
+        ambiguous = np.zeros(n, dtype=bool)  # four roots always form 0, 1 or 2 pairs: always named
+    else:
+        sw = sweep(m, flat, V)
+        ambiguous = sw.ambiguous.any(axis=-1)
+        at_zero = {x: sw.real(x)[:, 0] for x in modes}
+        data0 = _node_data(sw, modes)
     node = np.arange(P)[:, None] * (Q - 1) + np.arange(Q)      # (P, Q) indices into V
-    at_zero = {x: sw.real(x)[:, 0] for x in modes}
-    data0 = _node_data(sw, modes)
     N0 = n * P
     pieces = _Pieces(np.repeat(np.arange(n), P), np.tile(v0 + np.arange(P) * h, n),
                      np.tile(v0 + np.arange(1, P + 1) * h, n), np.zeros(N0, dtype=bool), np.zeros(N0, dtype=bool),
@@ -430,7 +438,7 @@ def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
 
     # --- bisect where the interpolant is poor --------------------------------------------------------
     sc = np.array([0.5 * (sn[Q // 2 - 1] + sn[Q // 2])])
-    for _ in range(s.depth):
+    for _ in range(0 if exact else s.depth):  # exact data: the interpolants are the polynomials
         c = np.nonzero(~pieces.checked)[0]
         if c.size == 0:
             break
@@ -497,8 +505,7 @@ def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
             d = 1e-6
             slope = (value(sel, se[sel] + d) - value(sel, se[sel] - d)) / (2 * d * _map_slope(A[sel], B[sel],
                                                                                            SM[sel], se[sel]))
-            ve[sel] = _polish(m, flat, pieces.d[er[sel]], ve[sel], slope, _real_of(name[5:]), A[sel], B[sel],
-                              s.xtol)
+            ve[sel] = _polish(truth, pieces.d[er[sel]], ve[sel], slope, name[5:], A[sel], B[sel], s.xtol)
         for i, v in zip(pieces.d[er[sel]], ve[sel], strict=True):
             events[name][i].append(float(v))
     es, evv = se, ve
@@ -584,21 +591,45 @@ def _map_slope(a: np.ndarray, b: np.ndarray, smooth: np.ndarray, sv: np.ndarray)
     return (b - a) * np.where(smooth, 6 * sv * (1 - sv), 1.0)
 
 
-def _polish(m: Model, flat: ParameterSet, di: np.ndarray, v0: np.ndarray, slope: np.ndarray,
-            f: Callable[[ModalSweep], np.ndarray], lo: np.ndarray, hi: np.ndarray, xtol: float,
-            maxiter: int = 12) -> np.ndarray:
-    """Roots of ``f`` on true eigenvalues, from the interpolant's estimate ``v0`` and slope: a Newton
-    step, then secant steps until the step is below ``xtol`` (usually two or three evaluations)."""
-    sub = flat.take(di)
+@dataclass
+class _Truth:
+    """True real parts of the modes at chosen (design, speed) points: from the eigenvalues, or for a
+    model with an exact characteristic polynomial (the WCBM) from its roots in closed form."""
+
+    m: Model
+    flat: ParameterSet
+
+    @property
+    def exact(self) -> bool:
+        return self.m.characteristic is not None
+
+    def data(self, di: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
+        """The slow quartic's monic coefficients ``slow:1..4`` at speeds ``v`` (``len(di) x S``)."""
+        assert self.m.characteristic is not None
+        c = self.m.characteristic(self.flat.take(di) if di.size != len(self.flat) else self.flat, v)
+        return {f"slow:{i}": c[..., i] / c[..., 0] for i in range(1, 5)}
+
+    def real(self, di: np.ndarray, v: np.ndarray, mode: str) -> np.ndarray:
+        """Real part of ``mode`` at one speed per point: ``v`` and ``di`` of shape ``(k,)``."""
+        if self.exact:
+            return _cluster_real({k: x[:, 0] for k, x in self.data(di, v[:, None]).items()}, [mode])[mode]
+        return sweep(self.m, self.flat.take(di), v[:, None]).real(mode)[:, 0]
+
+
+def _polish(truth: _Truth, di: np.ndarray, v0: np.ndarray, slope: np.ndarray, mode: str, lo: np.ndarray,
+            hi: np.ndarray, xtol: float, maxiter: int = 12) -> np.ndarray:
+    """Zero crossings of ``mode``'s real part, root-found on true values from the interpolant's
+    estimate ``v0`` and slope: a Newton step, then secant steps until the step is below ``xtol``
+    (usually two or three evaluations)."""
     v_prev = np.array(v0, dtype=float)
-    f_prev = f(sweep(m, sub, v_prev[:, None]))[:, 0]
+    f_prev = truth.real(di, v_prev, mode)
     v = np.clip(v_prev - f_prev / np.where(slope == 0, np.inf, slope), lo, hi)
     active = np.abs(v - v_prev) >= xtol
     for _ in range(maxiter):
         idx = np.nonzero(active)[0]
         if idx.size == 0:
             break
-        fv = f(sweep(m, sub.take(idx), v[idx, None]))[:, 0]
+        fv = truth.real(di[idx], v[idx], mode)
         den = fv - f_prev[idx]
         step = np.where(den != 0, fv * (v[idx] - v_prev[idx]) / np.where(den == 0, 1.0, den), 0.0)
         new = np.clip(v[idx] - step, lo[idx], hi[idx])

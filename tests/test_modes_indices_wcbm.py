@@ -123,3 +123,22 @@ def test_batch_shape_is_flattened():
     res = compute("wcbm", p)
     assert len(res) == 4
     assert res["v_weave"][1] == pytest.approx(compute("wcbm", ParameterSet.benchmark())["v_weave"][0], abs=1e-9)
+
+
+def test_exact_characteristic_path_equals_eigenvalue_path():
+    """The fast scan of the WCBM works on its characteristic polynomial (exact in the speed, no
+    eigenvalues); the same scan fed with LAPACK eigenvalues at the nodes and checked and polished
+    on them gives the same indices."""
+    import dataclasses
+
+    from pyvalidate.models import get_model
+    m = get_model("wcbm")
+    assert m.characteristic is not None
+    eig = dataclasses.replace(m, characteristic=None)
+    rng = np.random.default_rng(11)
+    params = apply_design({d.name: rng.uniform(d.low, d.high, 200) for d in DORIA2019_TABLE2})
+    a, b = compute(m, params), compute(eig, params)
+    for name in ("v_weave", "v_capsize", "Ssr2"):
+        np.testing.assert_allclose(a[name], b[name], rtol=0, atol=SPEED_TOL)
+    for name in ("A_weave", "A_capsize", "SsA2"):
+        np.testing.assert_allclose(a[name], b[name], rtol=AREA_RTOL_SPEC)

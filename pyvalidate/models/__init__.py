@@ -32,6 +32,10 @@ class Model:
     #: camber lag runs at v / sigma_gamma, which crosses the bicycle's own roots below about
     #: 0.15 m/s; there the roots have no separate identity (docs/modes.md).
     v_min: float = 0.0
+    #: For a model whose characteristic polynomial is the slow cluster's quartic (the WCBM):
+    #: ``(params, speeds) -> B + (S, 5)`` coefficients ``(a4, ..., a0)``, polynomials of degree <= 4
+    #: in the speed. The fast scan then interpolates them exactly and needs no eigenvalues.
+    characteristic: Callable[[ParameterSet, ArrayLike], np.ndarray] | None = None
 
     @property
     def n_states(self) -> int:
@@ -44,7 +48,8 @@ class Model:
 
 MODELS: dict[str, Model] = {
     "wcbm": Model("wcbm", "Whipple-Carvallo benchmark model (Meijaard et al. 2007)",
-                  wcbm.STATES, wcbm.INPUTS, ("weave", "capsize", "castor"), wcbm.state_space),
+                  wcbm.STATES, wcbm.INPUTS, ("weave", "capsize", "castor"), wcbm.state_space,
+                  characteristic=wcbm.characteristic_coefficients),
     "wcbm-cfa": Model("wcbm-cfa", "WCBM with a compliant front assembly (twist axis at height h_W)",
                       cfa.STATES, cfa.INPUTS, cfa.MODES, cfa.state_space),
     "full-hands-off": Model("full-hands-off", "Compliant front assembly and slipping, relaxing tires; hands off",
