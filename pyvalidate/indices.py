@@ -28,9 +28,10 @@ from typing import Any
 
 import numpy as np
 
+from .charpoly import factor_pair, slow_modes
 from .errors import InputError
 from .models import Model, get_model
-from .modes import ModalSweep, sweep
+from .modes import FAST_PAIR, ModalSweep, sweep
 from .parameters import ParameterSet
 
 #: The index names, in the order of the CLI's JSON output.
@@ -319,7 +320,7 @@ def _cluster_real(data: dict[str, np.ndarray], modes: list[str]) -> dict[str, np
     a pair's roots: > 0 real, < 0 complex)."""
     out: dict[str, np.ndarray] = {}
     if "slow:1" in data:
-        out["weave"], out["capsize"], out["split:weave"], out["split:capsize"] = _slow_modes(
+        out["weave"], out["capsize"], out["split:weave"], out["split:capsize"] = slow_modes(
             data["slow:1"], data["slow:2"], data["slow:3"], data["slow:4"])
     if "wobble:1" in data:
         c1, c2 = data["wobble:1"], data["wobble:2"]
@@ -327,75 +328,6 @@ def _cluster_real(data: dict[str, np.ndarray], modes: list[str]) -> dict[str, np
         out["wobble"] = -0.5 * c1 + np.sqrt(np.maximum(disc, 0.0))
         out["split:wobble"] = 4 * disc
     return {k: v for k, v in out.items() if k.split(":")[-1] in modes or k in modes}
-
-
-def _slow_modes(a3, a2, a1, a0):
-    """The slow cluster's named values from its monic quartic x^4 + a3 x^3 + a2 x^2 + a1 x + a0
-    (batched): the real parts of the weave and the capsize and the split indicators ``split:weave``
-    and ``split:capsize``, named by the rule of :func:`pyvalidate.modes._classify_wcbm`.
-
-    Real arithmetic throughout: Ferrari's resolvent cubic gives the two real quadratic factors, and
-    each factor's discriminant is the squared difference of its two roots (< 0 for a complex pair),
-    so no complex roots, sorting or naming pass are needed."""
-    s = 0.25 * a3
-    s2 = s * s
-    p = a2 - 6.0 * s2
-    q = a1 - 2.0 * a2 * s + 8.0 * s2 * s
-    r = a0 - a1 * s + a2 * s2 - 3.0 * s2 * s2
-    # largest real root of the resolvent m^3 + p m^2 + (p^2/4 - r) m - q^2/8
-    c2, c3 = 0.25 * p * p - r, -0.125 * q * q
-    a = p / 3.0
-    pp = c2 - p * a
-    qq = (2.0 * a * a - c2) * a + c3
-    h = 0.5 * qq
-    k = pp / 3.0
-    disc = h * h + k * k * k
-    one = disc > 0
-    sq = np.sqrt(np.where(one, disc, 0.0))
-    A = np.cbrt(-h - np.copysign(sq, h))      # |A| >= |B|: no cancellation
-    B = np.where(A != 0, -k / np.where(A == 0, 1.0, A), 0.0)
-    nk = np.sqrt(np.maximum(-k, 0.0))
-    cosarg = np.clip(np.where(nk > 0, -h / np.where(nk > 0, nk * nk * nk, 1.0), 0.0), -1.0, 1.0)
-    trig = 2.0 * nk * np.cos(np.arccos(cosarg) / 3.0)
-    m = np.where(one, A + B, trig) - a
-    f = ((m + p) * m + c2) * m + c3              # one Newton step on the resolvent
-    df = (3.0 * m + 2.0 * p) * m + c2
-    m = np.maximum(m - np.where(df != 0, f / np.where(df == 0, 1.0, df), 0.0), 0.0)
-    sig = np.sqrt(2.0 * m)
-    small = sig < 1e-12 * (1.0 + np.abs(p))
-    t = np.where(small, 0.0, q / (2.0 * np.where(small, 1.0, sig)))
-    bq = np.sqrt(np.maximum(p * p - 4.0 * r, 0.0))
-    # factors y^2 + b1 y + e1 and y^2 + b2 y + e2, shifted back to x = y - s: x^2 + B x + C
-    b1 = np.where(small, 0.0, -sig)
-    e1 = np.where(small, 0.5 * (p - bq), 0.5 * p + m + t)
-    e2 = np.where(small, 0.5 * (p + bq), 0.5 * p + m - t)
-    b2 = -b1
-    d1 = b1 * b1 - 4.0 * e1                       # squared root differences of the factors
-    d2 = b2 * b2 - 4.0 * e2
-    c1r = -0.5 * b1 - s                           # centres (real parts of complex roots)
-    c2r = -0.5 * b2 - s
-    h1 = 0.5 * np.sqrt(np.abs(d1))
-    h2 = 0.5 * np.sqrt(np.abs(d2))
-    real1, real2 = d1 >= 0, d2 >= 0
-    # four real roots: weave = the two largest, capsize the third, castor the smallest
-    u1, u2, w1, w2 = c1r + h1, c1r - h1, c2r + h2, c2r - h2
-    top = np.maximum(u1, w1)
-    lo_top = np.minimum(u1, w1)
-    hi_bot = np.maximum(u2, w2)
-    second = np.maximum(lo_top, hi_bot)
-    third = np.minimum(lo_top, hi_bot)
-    bottom = np.minimum(u2, w2)
-    # one pair: it is the weave; the other factor's larger root is the capsize
-    # two pairs: the higher-frequency pair (more negative d) is the weave
-    first_is_weave = np.where(real1 & real2, True, np.where(real1 != real2, ~real1, d1 <= d2))
-    wc, wd = np.where(first_is_weave, c1r, c2r), np.where(first_is_weave, d1, d2)
-    oc, oh, od = np.where(first_is_weave, c2r, c1r), np.where(first_is_weave, h2, h1), np.where(first_is_weave, d2, d1)
-    four = real1 & real2
-    weave = np.where(four, top, wc)
-    split_w = np.where(four, (top - second) ** 2, wd)
-    capsize = np.where(four, third, np.where(od >= 0, oc + oh, oc))
-    split_c = np.where(four, (third - bottom) ** 2, od)
-    return weave, capsize, split_w, split_c
 
 
 def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: IndexSettings) -> _Scan:
@@ -413,16 +345,7 @@ def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
     V = np.concatenate([v0 + k * h + h * sn[:-1] for k in range(P)] + [np.array([s.v_max])])
     truth = _Truth(m, flat)
     exact = truth.exact and Q >= 5        # the WCBM: exact polynomial data, degree 4 <= Q - 1
-    if exact:
-        data0 = truth.data(np.arange(n), V)
-        start = _cluster_real({k: v[:, :1] for k, v in data0.items()}, modes)
-        at_zero = {x: start[x][:, 0] for x in modes}
-        ambiguous = np.zeros(n, dtype=bool)  # four roots always form 0, 1 or 2 pairs: always named
-    else:
-        sw = sweep(m, flat, V)
-        ambiguous = sw.ambiguous.any(axis=-1)
-        at_zero = {x: sw.real(x)[:, 0] for x in modes}
-        data0 = _node_data(sw, modes)
+    data0, at_zero, ambiguous = truth.nodes(V, modes)
     node = np.arange(P)[:, None] * (Q - 1) + np.arange(Q)      # (P, Q) indices into V
     N0 = n * P
     pieces = _Pieces(np.repeat(np.arange(n), P), np.tile(v0 + np.arange(P) * h, n),
@@ -468,11 +391,14 @@ def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
     kinds += [(f"kink:{p}:{q}", lambda R, p=p, q=q: R[p] - R[q]) for i, p in enumerate(modes)
               for q in modes[i + 1:]]
     kinds += [(k, lambda R, k=k: R[k]) for k in fine if k.startswith("split:")]
-    br_kind, br_rec, br_f = [], [], []
+    br_kind, br_rec, br_f, br_flo, br_fhi = [], [], [], [], []
     for j, (name, fn) in enumerate(kinds):
         events.setdefault(name, [[] for _ in range(n)])
-        pos = fn(fine) > 0
+        fv = fn(fine)
+        pos = fv > 0
         er, ef = np.nonzero(pos[:, 1:] != pos[:, :-1])
+        br_flo.append(fv[er, ef])
+        br_fhi.append(fv[er, ef + 1])
         br_kind.append(np.full(er.size, j))
         br_rec.append(er)
         br_f.append(ef)
@@ -485,18 +411,8 @@ def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
         allv = np.stack([fn(R)[:, 0] for _, fn in kinds])
         return allv[kind[idx], np.arange(idx.size)]
 
-    lo, hi = sf[ef].copy(), sf[ef + 1].copy()
-    if kind.size:
-        every = np.arange(kind.size)
-        flo, fhi = value(every, lo), value(every, hi)
-        for _ in range(10):  # Illinois on the interpolants (no eigenvalues)
-            mid = hi - fhi * (hi - lo) / np.where(fhi == flo, 1.0, fhi - flo)
-            mid = np.where((mid > np.minimum(lo, hi)) & (mid < np.maximum(lo, hi)), mid, 0.5 * (lo + hi))
-            fm = value(every, mid)
-            opposite = (fm > 0) != (fhi > 0)
-            lo, flo = np.where(opposite, hi, lo), np.where(opposite, fhi, 0.5 * flo)
-            hi, fhi = mid, fm
-    se = hi if kind.size else lo
+    # each bracket refined on its interpolant (no eigenvalues) by the guarded Illinois iteration
+    se = _illinois(value, sf[ef], sf[ef + 1], np.concatenate(br_flo), np.concatenate(br_fhi), 1e-12)
     A, B, SM = pieces.a[er], pieces.b[er], pieces.sm[er]
     ve = _map(A, B, SM, se)
     for j, (name, _) in enumerate(kinds):
@@ -593,26 +509,80 @@ def _map_slope(a: np.ndarray, b: np.ndarray, smooth: np.ndarray, sv: np.ndarray)
 
 @dataclass
 class _Truth:
-    """True real parts of the modes at chosen (design, speed) points: from the eigenvalues, or for a
-    model with an exact characteristic polynomial (the WCBM) from its roots in closed form."""
+    """True values of the modes: at the scan's nodes (the interpolated data), and the real part of
+    one mode at chosen (design, speed) points. From the eigenvalues, or from the characteristic
+    polynomial where the model has one (``pyvalidate.charpoly``): the WCBM's is the slow quartic,
+    exact in the speed; the CFA's sextic is the slow quartic times the wobble's quadratic."""
 
     m: Model
     flat: ParameterSet
 
     @property
     def exact(self) -> bool:
-        return self.m.characteristic is not None
+        return self.m.characteristic is not None and self.m.n_states == 4
 
-    def data(self, di: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
-        """The slow quartic's monic coefficients ``slow:1..4`` at speeds ``v`` (``len(di) x S``)."""
+    def _coefficients(self, di: np.ndarray, v: np.ndarray) -> np.ndarray:
         assert self.m.characteristic is not None
         c = self.m.characteristic(self.flat.take(di) if di.size != len(self.flat) else self.flat, v)
-        return {f"slow:{i}": c[..., i] / c[..., 0] for i in range(1, 5)}
+        return c / c[..., :1]
+
+    def nodes(self, V: np.ndarray, modes: list[str]
+              ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], np.ndarray]:
+        """Node data at the speeds ``V`` (shared by all designs), each mode's real part at ``V[0]`` and
+        the designs whose modes could not be named at some node."""
+        n = len(self.flat)
+        if self.exact:
+            c = self._coefficients(np.arange(n), V)
+            data = {f"slow:{i}": c[..., i] for i in range(1, 5)}
+            start = _cluster_real({k: x[:, :1] for k, x in data.items()}, modes)
+            # four roots always form zero, one or two pairs: always named
+            return data, {x: start[x][:, 0] for x in modes}, np.zeros(n, dtype=bool)
+        if self.m.characteristic is not None and self.m.n_states == 6 and "wobble" in self.m.modes:
+            return self._factored_nodes(V, modes)
+        sw = sweep(self.m, self.flat, V)
+        return _node_data(sw, modes), {x: sw.real(x)[:, 0] for x in modes}, sw.ambiguous.any(axis=-1)
+
+    def _factored_nodes(self, V: np.ndarray, modes: list[str]
+                        ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], np.ndarray]:
+        """The CFA: eigenvalues at ``V[0]`` only; the wobble root is followed along ``V`` by Newton's
+        method on the sextic (started from the two previous nodes' extrapolation) and divided out,
+        leaving the slow quartic. Designs where that fails to converge or to give one fast pair and
+        four slow roots (the naming's own conditions) are evaluated by eigenvalues."""
+        n = len(self.flat)
+        sw0 = sweep(self.m, self.flat, V[:1])
+        c = self._coefficients(np.arange(n), V)                # (n, S, 7)
+        z = np.empty((n, V.size), dtype=complex)
+        quart = np.empty((n, V.size, 5))
+        ok = ~sw0.ambiguous[:, 0]
+        w0 = sw0.roots["wobble"][:, 0, :]
+        z_prev = np.where(w0[:, 0].imag > 0, w0[:, 0], w0[:, 1])
+        for j in range(V.size):
+            guess = z_prev if j < 2 else z[:, j - 1] + (z[:, j - 1] - z[:, j - 2]) * (
+                (V[j] - V[j - 1]) / (V[j - 1] - V[j - 2]))
+            z[:, j], quart[:, j], conv = factor_pair(c[:, j], guess)
+            ok &= conv
+            z_prev = z[:, j]
+        data = {f"slow:{i}": quart[..., i] for i in range(1, 5)}
+        data["wobble:1"], data["wobble:2"] = -2.0 * z.real, np.abs(z) ** 2
+        fast = FAST_PAIR
+        slow = _cluster_real(data, ["weave", "capsize"])
+        ok &= (np.abs(z.imag) > fast).all(axis=-1)
+        ok &= ((slow["split:weave"] > -4 * fast**2) & (slow["split:capsize"] > -4 * fast**2)).all(axis=-1)
+        data = {k: x for k, x in data.items() if k.startswith("slow") or "wobble" in modes}
+        ambiguous = sw0.ambiguous[:, 0].copy()
+        bad = np.nonzero(~ok & ~ambiguous)[0]
+        if bad.size:
+            sw = sweep(self.m, self.flat.take(bad), V)
+            for k, x in _node_data(sw, modes).items():
+                data[k][bad] = x
+            ambiguous[bad] = sw.ambiguous.any(axis=-1)
+        return data, {x: sw0.real(x)[:, 0] for x in modes}, ambiguous
 
     def real(self, di: np.ndarray, v: np.ndarray, mode: str) -> np.ndarray:
         """Real part of ``mode`` at one speed per point: ``v`` and ``di`` of shape ``(k,)``."""
         if self.exact:
-            return _cluster_real({k: x[:, 0] for k, x in self.data(di, v[:, None]).items()}, [mode])[mode]
+            c = self._coefficients(di, v[:, None])[:, 0]
+            return _cluster_real({f"slow:{i}": c[:, i] for i in range(1, 5)}, [mode])[mode]
         return sweep(self.m, self.flat.take(di), v[:, None]).real(mode)[:, 0]
 
 

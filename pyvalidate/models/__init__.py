@@ -32,9 +32,10 @@ class Model:
     #: camber lag runs at v / sigma_gamma, which crosses the bicycle's own roots below about
     #: 0.15 m/s; there the roots have no separate identity (docs/modes.md).
     v_min: float = 0.0
-    #: For a model whose characteristic polynomial is the slow cluster's quartic (the WCBM):
-    #: ``(params, speeds) -> B + (S, 5)`` coefficients ``(a4, ..., a0)``, polynomials of degree <= 4
-    #: in the speed. The fast scan then interpolates them exactly and needs no eigenvalues.
+    #: For the models in second-order form (no tire lags): ``(params, speeds) -> B + (S, n + 1)``,
+    #: the coefficients of the characteristic polynomial, highest power first (``pyvalidate.charpoly``).
+    #: The WCBM's is the slow quartic itself, polynomial in the speed: the fast scan interpolates it
+    #: exactly and needs no eigenvalues. The CFA's is factored into the slow quartic and the wobble.
     characteristic: Callable[[ParameterSet, ArrayLike], np.ndarray] | None = None
 
     @property
@@ -51,7 +52,8 @@ MODELS: dict[str, Model] = {
                   wcbm.STATES, wcbm.INPUTS, ("weave", "capsize", "castor"), wcbm.state_space,
                   characteristic=wcbm.characteristic_coefficients),
     "wcbm-cfa": Model("wcbm-cfa", "WCBM with a compliant front assembly (twist axis at height h_W)",
-                      cfa.STATES, cfa.INPUTS, cfa.MODES, cfa.state_space),
+                      cfa.STATES, cfa.INPUTS, cfa.MODES, cfa.state_space,
+                      characteristic=cfa.characteristic_coefficients),
     "full-hands-off": Model("full-hands-off", "Compliant front assembly and slipping, relaxing tires; hands off",
                             full.STATES, full.INPUTS, full.MODES, full.state_space, v_min=0.2),
     "full-hands-on": Model("full-hands-on", "Full model, rider's arms on the handlebar, bent-forward posture",

@@ -18,6 +18,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
+from ..charpoly import quadratic_matrix_det
 from ..parameters import ArrayLike, ParameterSet
 
 Generated = Callable[[Mapping[str, np.ndarray], tuple[int, ...]],
@@ -44,3 +45,20 @@ def descriptor_state_space(fn: Generated, p: Mapping[str, np.ndarray], shape: tu
     A = Einv[..., None, :, :] @ Av
     B = np.broadcast_to((Einv @ Bf)[..., None, :, :], (*A.shape[:-1], Bf.shape[-1])).copy()
     return A, B
+
+
+def second_order_characteristic(fn: Generated, p: Mapping[str, np.ndarray], shape: tuple[int, ...],
+                                speeds: ArrayLike) -> np.ndarray:
+    """Coefficients of ``det(s E - A(v))`` (highest power first, ``batch + (S, n + 1)``) of a generated
+    system in second-order form ``x = (q, q')``, ``E = diag(I, M)``, ``A = [[0, I], [-K(v), -C(v)]]``."""
+    E, (A0, A1, A2), _ = fn(p, shape)
+    k = E.shape[-1] // 2
+    eye = np.eye(k)
+    if not (np.array_equal(E[..., :k, :k], np.broadcast_to(eye, E[..., :k, :k].shape))
+            and not E[..., :k, k:].any() and not E[..., k:, :k].any() and not A0[..., :k, :k].any()
+            and np.array_equal(A0[..., :k, k:], np.broadcast_to(eye, A0[..., :k, k:].shape))
+            and not A1[..., :k, :].any() and not A2[..., :k, :].any()):
+        raise ValueError("the descriptor system is not in second-order form")
+    v = np.atleast_1d(np.asarray(speeds, dtype=float))[..., :, None, None]
+    Av = A0[..., None, k:, :] + v * A1[..., None, k:, :] + v**2 * A2[..., None, k:, :]
+    return quadratic_matrix_det(E[..., None, k:, k:], -Av[..., k:], -Av[..., :k])

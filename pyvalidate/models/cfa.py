@@ -24,7 +24,7 @@ import numpy as np
 
 from ..parameters import ArrayLike, ParameterSet
 from . import _generated
-from ._descriptor import descriptor_state_space, parameter_arrays
+from ._descriptor import descriptor_state_space, parameter_arrays, second_order_characteristic
 
 STATES: tuple[str, ...] = _generated.STATES_WCBM_CFA
 INPUTS: tuple[str, ...] = _generated.INPUTS_WCBM_CFA
@@ -36,3 +36,11 @@ def state_space(params: ParameterSet | Mapping[str, ArrayLike], speeds: ArrayLik
     """``A`` (``B + (S, 6, 6)``) and ``B`` (``B + (S, 6, 2)``) at every design and speed."""
     p, shape = parameter_arrays(params)
     return descriptor_state_space(_generated.wcbm_cfa, p, shape, speeds)
+
+
+def characteristic_coefficients(params: ParameterSet | Mapping[str, ArrayLike], speeds: ArrayLike
+                                ) -> np.ndarray:
+    """Coefficients ``(a6, ..., a0)`` of ``det(M s^2 + C s + K)`` at every design and speed:
+    ``B + (S, 7)``."""
+    p, shape = parameter_arrays(params)
+    return second_order_characteristic(_generated.wcbm_cfa, p, shape, speeds)

@@ -15,6 +15,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from ..charpoly import quadratic_matrix_det
 from ..parameters import ArrayLike, ParameterSet
 
 STATES: tuple[str, ...] = ("phi", "delta", "phid", "deltad")
@@ -117,14 +118,4 @@ def characteristic_coefficients(params: ParameterSet | Mapping[str, ArrayLike], 
                                 ) -> np.ndarray:
     """Coefficients ``(a4, a3, a2, a1, a0)`` of ``det(M s^2 + C s + K)``: shape ``B + (S, 5)``."""
     M, C, K = second_order(params, speeds)
-
-    def cross(X: np.ndarray, Y: np.ndarray) -> np.ndarray:  # X11 Y22 + Y11 X22 - X12 Y21 - Y12 X21
-        return (X[..., 0, 0] * Y[..., 1, 1] + Y[..., 0, 0] * X[..., 1, 1]
-                - X[..., 0, 1] * Y[..., 1, 0] - Y[..., 0, 1] * X[..., 1, 0])
-
-    a4 = np.linalg.det(M)
-    a3 = cross(M, C)
-    a2 = cross(M, K) + np.linalg.det(C)
-    a1 = cross(C, K)
-    a0 = np.linalg.det(K)
-    return np.stack([a4, a3, a2, a1, a0], -1)
+    return quadratic_matrix_det(M, C, K)
