@@ -10,9 +10,11 @@ Method (``docs/indices.md``):
    modes' real parts crossing each other (a kink of the self-stability area's
    integrand).
 3. Between consecutive events every integrand is smooth (at most a square-root
-   behaviour at a split pair's end point), so each segment is integrated with
-   Gauss-Legendre nodes after the substitution ``v = a + (b - a)(3t^2 - 2t^3)``,
-   which removes square-root end-point singularities.
+   behaviour at a split pair's end point), so each segment is integrated by
+   adaptive Gauss-Kronrod quadrature (:mod:`pyvalidate.quadrature`) after the
+   substitution ``v = a + (b - a)(3t^2 - 2t^3)``, which removes square-root
+   end-point singularities; segments are halved where a pair of roots passes
+   close without splitting and a real part varies on a short speed scale.
 
 Critical speeds are therefore root-found, not read off a grid, and the areas
 converge far below SPEC's 1e-4 relative.
@@ -33,6 +35,7 @@ from .errors import InputError
 from .models import Model, get_model
 from .modes import FAST_PAIR, ModalSweep, sweep
 from .parameters import ParameterSet
+from .quadrature import CENTRE, integrate
 
 #: The index names, in the order of the CLI's JSON output.
 INDEX_NAMES: tuple[str, ...] = ("v_weave", "v_capsize", "v_wobble", "Ssr2", "Ssr3",
@@ -65,8 +68,9 @@ class IndexSettings:
         Reference scan: points of the speed grid used to bracket events.
     xtol : float
         Tolerance of root-found event speeds (m/s).
-    nodes : int
-        Reference scan: Gauss-Legendre nodes per smooth segment.
+    quad_atol, quad_rtol : float
+        Both scans: adaptive Gauss-Kronrod quadrature of every segment, halved until the Kronrod
+        and Gauss values differ by at most ``quad_atol + quad_rtol |value|``.
     """
 
     v_max: float = 10.0
@@ -79,7 +83,8 @@ class IndexSettings:
     atol: float = 1e-3
     grid: int = 41
     xtol: float = 1e-10
-    nodes: int = 16
+    quad_atol: float = 1e-6
+    quad_rtol: float = 1e-5
 
     def __post_init__(self) -> None:
         if self.method not in ("panels", "refine"):
@@ -95,8 +100,8 @@ class IndexSettings:
             raise InputError(f"grid = {self.grid!r}: must be >= 3 points")
         if not self.xtol > 0:
             raise InputError(f"xtol = {self.xtol!r}: must be > 0")
-        if self.nodes < 2:
-            raise InputError(f"nodes = {self.nodes!r}: must be >= 2")
+        if not (self.quad_atol > 0 and self.quad_rtol > 0):
+            raise InputError(f"quad_atol = {self.quad_atol!r}, quad_rtol = {self.quad_rtol!r}: must be > 0")
 
 
 @dataclass
@@ -217,7 +222,7 @@ def _event_functions(m: Model, modes: list[str]) -> list[tuple[str, Callable[[Mo
 
 def _scan_refine(m: Model, flat: ParameterSet, n: int, modes: list[str], s: IndexSettings) -> _Scan:
     """Reference scan: every event bracketed on a grid and refined on true eigenvalues; every segment
-    integrated with Gauss nodes on true eigenvalues."""
+    integrated by adaptive Gauss-Kronrod quadrature on true eigenvalues."""
     grid = np.linspace(s.v_min, s.v_max, s.grid)
     sw = sweep(m, flat, grid)
     ambiguous = sw.ambiguous.reshape(n, -1).any(axis=-1)
@@ -228,37 +233,45 @@ def _scan_refine(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
     bp = np.full((n, width), s.v_max)
     for i, c in enumerate(cuts):
         bp[i, : len(c)] = c
-    a, b = bp[:, :-1], bp[:, 1:]
-    t, wq = np.polynomial.legendre.leggauss(s.nodes)
-    t, wq = 0.5 * (t + 1.0), 0.5 * wq
-    h = (b - a)[..., None]
-    vq = a[..., None] + h * (3 * t**2 - 2 * t**3)   # removes square-root end-point singularities
-    wv = h * (wq * 6 * t * (1 - t))
-    swq = sweep(m, flat, vq.reshape(n, -1))
-    ambiguous |= swq.ambiguous.reshape(n, -1).any(axis=-1)
-    K = a.shape[1]
-    R = {x: swq.real(x).reshape(n * K, s.nodes) for x in modes}
-    owner = np.repeat(np.arange(n), K)
-    sums = _integrate(R, wv.reshape(n * K, s.nodes), (b - a).ravel(), owner, n, modes, s.nodes // 2)
+    a, b = bp[:, :-1].ravel(), bp[:, 1:].ravel()
+    owner = np.repeat(np.arange(n), width - 1)
+    seg = np.nonzero(b > a)[0]
+    a, b, owner = a[seg], b[seg], owner[seg]
+
+    def integrands(idx: np.ndarray, u: np.ndarray) -> dict[str, np.ndarray]:
+        swq = sweep(m, flat.take(owner[idx]), u)
+        np.logical_or.at(ambiguous, owner[idx], swq.ambiguous.any(axis=-1))
+        return _integrands({x: swq.real(x) for x in modes}, np.ones_like(u), modes)
+
+    totals = integrate(integrands, owner, a, b, n, s.quad_atol, s.quad_rtol)
+    centre = sweep(m, flat.take(owner), (0.5 * (a + b))[:, None])
+    sums = _sums(totals, {x: centre.real(x)[:, 0] for x in modes}, b - a, owner, n, modes)
     return _Scan({x: sw.real(x).reshape(n, -1)[:, 0] for x in modes}, events, *sums, ambiguous)
 
 
-def _integrate(R: dict[str, np.ndarray], wv: np.ndarray, length: np.ndarray, owner: np.ndarray, n: int,
-               modes: list[str], mid: int
-               ) -> tuple[dict[str, np.ndarray], dict[tuple[str, ...], np.ndarray],
-                          dict[tuple[str, ...], np.ndarray]]:
-    """Per-design sums over segments: ``R[mode]`` are real parts at quadrature nodes ``(N, G)`` with
-    weights ``wv``; every segment has one sign per mode, read at node ``mid``; ``owner`` maps segments
-    to designs."""
-    stable = {x: R[x][:, mid] <= 0 for x in modes}
-    area = {x: np.bincount(owner, np.sum(np.where(R[x] <= 0, -R[x], 0.0) * wv, axis=-1), minlength=n)
-            for x in modes}
+def _integrands(R: dict[str, np.ndarray], dv: np.ndarray, modes: list[str]) -> dict[str, np.ndarray]:
+    """What the areas integrate over a segment (one sign per mode, read at its centre node): ``|Re|``
+    of each mode where it is stable, and where all of a group are stable the least damped ``|Re|``.
+    ``R[mode]`` are real parts at the quadrature points, ``dv`` the speed's derivative there."""
+    out = {f"area:{x}": np.where(R[x] <= 0, -R[x], 0.0) * dv for x in modes}
+    for g in _groups(modes):
+        stable = np.logical_and.reduce([R[x][:, CENTRE] <= 0 for x in g])
+        least = np.min(np.stack([-R[x] for x in g]), axis=0)
+        out["ssa:" + ",".join(g)] = np.where(stable[:, None], least * dv, 0.0)
+    return out
+
+
+def _sums(totals: dict[str, np.ndarray], centre: dict[str, np.ndarray], length: np.ndarray,
+          owner: np.ndarray, n: int, modes: list[str]
+          ) -> tuple[dict[str, np.ndarray], dict[tuple[str, ...], np.ndarray], dict[tuple[str, ...], np.ndarray]]:
+    """Areas, stable-range lengths and self-stability areas per design, from the integrated
+    ``totals`` and, per segment, each mode's real part at its centre and its length (m/s)."""
+    area = {x: totals[f"area:{x}"] for x in modes}
     ssr, ssa = {}, {}
     for g in _groups(modes):
-        all_stable = np.logical_and.reduce([stable[x] for x in g])
-        least = np.min(np.stack([-R[x] for x in g]), axis=0)
-        ssr[g] = np.bincount(owner, np.where(all_stable, length, 0.0), minlength=n)
-        ssa[g] = np.bincount(owner, np.where(all_stable, np.sum(least * wv, axis=-1), 0.0), minlength=n)
+        stable = np.logical_and.reduce([centre[x] <= 0 for x in g])
+        ssr[g] = np.bincount(owner, np.where(stable, length, 0.0), minlength=n)
+        ssa[g] = totals["ssa:" + ",".join(g)]
     return area, ssr, ssa
 
 
@@ -441,17 +454,18 @@ def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
     is_last[offs + nb - 1] = True
     lo = np.nonzero(~is_last)[0]
     piece = np.repeat(np.arange(N), nb - 1)                     # owner piece of every sub-interval
-    G = Q
-    t, wq = np.polynomial.legendre.leggauss(G)
-    t, wq = 0.5 * (t + 1.0), 0.5 * wq
-    phi, dphi = 3 * t**2 - 2 * t**3, 6 * t * (1 - t)           # square-root end points at splits
     lo_s, hi_s = bs[lo], bs[lo + 1]
-    sq = lo_s[:, None] + (hi_s - lo_s)[:, None] * phi           # (M, G)
-    dvds = _map_slope(pieces.a[piece, None], pieces.b[piece, None], pieces.sm[piece, None], sq)
-    wv = (hi_s - lo_s)[:, None] * wq * dphi * dvds
-    R = real_at(piece, sq)
-    length = bv[lo + 1] - bv[lo]
-    sums = _integrate({x: R[x] for x in modes}, wv, length, pieces.d[piece], n, modes, G // 2)
+    keep = hi_s > lo_s
+    piece, lo_s, hi_s, lo = piece[keep], lo_s[keep], hi_s[keep], lo[keep]
+
+    def integrands(idx: np.ndarray, u: np.ndarray) -> dict[str, np.ndarray]:
+        pc = piece[idx]
+        dv = _map_slope(pieces.a[pc, None], pieces.b[pc, None], pieces.sm[pc, None], u)
+        return _integrands(real_at(pc, u), dv, modes)
+
+    totals = integrate(integrands, pieces.d[piece], lo_s, hi_s, n, s.quad_atol, s.quad_rtol)
+    centre = real_at(piece, (0.5 * (lo_s + hi_s))[:, None])
+    sums = _sums(totals, {x: centre[x][:, 0] for x in modes}, bv[lo + 1] - bv[lo], pieces.d[piece], n, modes)
     return _Scan(at_zero, events, *sums, ambiguous)
 
 

@@ -107,11 +107,12 @@ def test_fast_scan_equals_reference_scan():
 
 
 def test_reference_scan_is_grid_independent():
-    """The reference scan's grid only brackets events; refinement makes the result independent of it."""
+    """The reference scan's grid only brackets events and its quadrature is adaptive: a finer grid and
+    tighter quadrature tolerances give the same result."""
     rng = np.random.default_rng(5)
     params = apply_design({d.name: rng.uniform(d.low, d.high, 20) for d in DORIA2019_TABLE2})
     a = compute("wcbm", params, IndexSettings(method="refine", grid=41))
-    b = compute("wcbm", params, IndexSettings(method="refine", grid=161, nodes=24))
+    b = compute("wcbm", params, IndexSettings(method="refine", grid=161, quad_atol=1e-10, quad_rtol=1e-10))
     for name in ("v_weave", "v_capsize", "Ssr2"):
         np.testing.assert_allclose(a[name], b[name], rtol=0, atol=1e-9)
     for name in ("A_weave", "A_capsize", "SsA2"):
