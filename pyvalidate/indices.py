@@ -33,7 +33,7 @@ import numpy as np
 from .charpoly import factor_pair, slow_modes
 from .errors import InputError
 from .models import Model, get_model
-from .modes import FAST_PAIR, ModalSweep, sweep
+from .modes import FAST_PAIR, ModalSweep, name_matrices, sweep
 from .parameters import ParameterSet
 from .quadrature import CENTRE, integrate
 
@@ -56,8 +56,15 @@ class IndexSettings:
         Lower end (m/s); None takes the model's ``v_min`` (0, or 0.2 m/s for the tire models).
     method : str
         ``"panels"`` (fast, default) or ``"refine"`` (reference); see ``docs/indices.md``.
-    panels, order : int
-        Fast scan: speed panels and Gauss-Lobatto nodes per panel.
+    panels : int or None
+        Fast scan: speed panels; None takes the model's (``Model.panels``, chosen by the dense-grid
+        check of ``docs/performance.md``).
+    grading : float or None
+        Fast scan: panel edges at ``v_min + (v_max - v_min) (k / panels)^grading``; above 1 the
+        panels are narrower at low speed, where the richer models' roots vary fastest. None takes
+        the model's.
+    order : int
+        Fast scan: Gauss-Lobatto nodes per panel.
     fine : int
         Fast scan: points per piece on which events are bracketed on the interpolants.
     depth : int
@@ -76,7 +83,8 @@ class IndexSettings:
     v_max: float = 10.0
     v_min: float | None = None
     method: str = "panels"
-    panels: int = 4
+    panels: int | None = None
+    grading: float | None = None
     order: int = 9
     fine: int = 17
     depth: int = 1
@@ -89,7 +97,9 @@ class IndexSettings:
     def __post_init__(self) -> None:
         if self.method not in ("panels", "refine"):
             raise InputError(f"method = {self.method!r}: must be 'panels' (fast) or 'refine' (reference)")
-        if self.panels < 1 or self.order < 3 or self.fine < 4:
+        if self.grading is not None and not (math.isfinite(self.grading) and 0.5 <= self.grading <= 3):
+            raise InputError(f"grading = {self.grading!r}: must be in [0.5, 3]")
+        if (self.panels is not None and self.panels < 1) or self.order < 3 or self.fine < 4:
             raise InputError(f"panels = {self.panels}, order = {self.order}, fine = {self.fine}: "
                              "need panels >= 1, order >= 3, fine >= 4")
         if not (math.isfinite(self.v_max) and self.v_max > 0):
@@ -152,6 +162,9 @@ def compute(model: str | Model, params: ParameterSet, settings: IndexSettings | 
             raise InputError(f"--v-max = {s.v_max:g}: must exceed {m.v_min:g} m/s, the lowest speed at which "
                              f"the modes of {m.id} are named")
         s = dataclasses.replace(s, v_min=m.v_min)
+    if s.panels is None or s.grading is None:
+        s = dataclasses.replace(s, panels=m.panels if s.panels is None else s.panels,
+                                grading=m.grading if s.grading is None else s.grading)
     scan = (_scan_panels if s.method == "panels" else _scan_refine)(m, flat, n, modes, s)
     return _assemble(m, n, modes, scan, s)
 
@@ -350,21 +363,21 @@ def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
     closed form. A piece is bisected where one true evaluation between its central nodes disagrees
     with the interpolant by more than ``atol``. Events are located on the interpolants; the critical
     speeds are root-found on true eigenvalues."""
+    assert s.panels is not None and s.grading is not None
     P, Q = s.panels, s.order
     sn = _lobatto01(Q)
     bw = _bary_weights(sn)
     v0 = s.v_min
-    h = (s.v_max - v0) / P
-    V = np.concatenate([v0 + k * h + h * sn[:-1] for k in range(P)] + [np.array([s.v_max])])
+    edges = v0 + (s.v_max - v0) * (np.arange(P + 1) / P) ** s.grading
+    V = np.concatenate([edges[k] + (edges[k + 1] - edges[k]) * sn[:-1] for k in range(P)] + [edges[-1:]])
     truth = _Truth(m, flat)
     exact = truth.exact and Q >= 5        # the WCBM: exact polynomial data, degree 4 <= Q - 1
     data0, at_zero, ambiguous = truth.nodes(V, modes)
     node = np.arange(P)[:, None] * (Q - 1) + np.arange(Q)      # (P, Q) indices into V
     N0 = n * P
-    pieces = _Pieces(np.repeat(np.arange(n), P), np.tile(v0 + np.arange(P) * h, n),
-                     np.tile(v0 + np.arange(1, P + 1) * h, n), np.zeros(N0, dtype=bool), np.zeros(N0, dtype=bool),
+    pieces = _Pieces(np.repeat(np.arange(n), P), np.tile(edges[:-1], n), np.tile(edges[1:], n), np.zeros(N0, dtype=bool), np.zeros(N0, dtype=bool),
                      np.zeros(N0, dtype=bool), {k: v[:, node].reshape(N0, Q) for k, v in data0.items()})
-    sampler = _Sampler(m, flat, sn, modes)
+    sampler = _Sampler(truth, sn, modes)
     events: dict[str, list[list[float]]] = {}
 
     def real_at(idx: np.ndarray, sv: np.ndarray) -> dict[str, np.ndarray]:
@@ -379,7 +392,7 @@ def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
         if c.size == 0:
             break
         pieces.checked[c] = True
-        swc = sweep(m, flat.take(pieces.d[c]), _map(pieces.a[c], pieces.b[c], pieces.sm[c], sc[0])[:, None])
+        swc = truth.sweep(pieces.d[c], _map(pieces.a[c], pieces.b[c], pieces.sm[c], sc[0])[:, None])
         np.logical_or.at(ambiguous, pieces.d[c], swc.ambiguous[:, 0])
         est = real_at(c, np.broadcast_to(sc, (c.size, 1)))
         bad = np.zeros(c.size, dtype=bool)
@@ -473,17 +486,16 @@ def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
 class _Sampler:
     """Samples fresh pieces: true eigenvalues at their nodes, reduced to the interpolated data."""
 
-    m: Model
-    flat: ParameterSet
+    truth: _Truth
     sn: np.ndarray
     modes: list[str]
 
     def sample(self, pieces: _Pieces) -> np.ndarray:
-        ambiguous = np.zeros(self.flat.batch_shape[0] if self.flat.batch_shape else 1, dtype=bool)
+        ambiguous = np.zeros(len(self.truth.flat), dtype=bool)
         f = np.nonzero(pieces.fresh)[0]
         if f.size:
             vq = _map(pieces.a[f, None], pieces.b[f, None], pieces.sm[f, None], self.sn)
-            sw = sweep(self.m, self.flat.take(pieces.d[f]), vq)
+            sw = self.truth.sweep(pieces.d[f], vq)
             np.logical_or.at(ambiguous, pieces.d[f], sw.ambiguous.any(axis=-1))
             for k, v in _node_data(sw, self.modes).items():
                 pieces.R[k][f] = v
@@ -530,6 +542,22 @@ class _Truth:
 
     m: Model
     flat: ParameterSet
+    _poly: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+
+    def __post_init__(self) -> None:
+        if self.m.state_polynomial is not None and not self.exact:
+            self._poly = self.m.state_polynomial(self.flat)
+
+    def sweep(self, di: np.ndarray | None, v: np.ndarray) -> ModalSweep:
+        """Named eigenvalues of designs ``di`` (all for None) at speeds ``v`` (``(S,)`` or per design),
+        from the state matrices' speed polynomial where the model has one."""
+        p = self.flat if di is None else self.flat.take(di)
+        if self._poly is None:
+            return sweep(self.m, p, v)
+        P0, P1, P2 = self._poly if di is None else (x[di] for x in self._poly)
+        vv = v[..., None, None]
+        A = P0[..., None, :, :] + vv * P1[..., None, :, :] + vv**2 * P2[..., None, :, :]
+        return name_matrices(self.m, A, p, v)
 
     @property
     def exact(self) -> bool:
@@ -553,7 +581,7 @@ class _Truth:
             return data, {x: start[x][:, 0] for x in modes}, np.zeros(n, dtype=bool)
         if self.m.characteristic is not None and self.m.n_states == 6 and "wobble" in self.m.modes:
             return self._factored_nodes(V, modes)
-        sw = sweep(self.m, self.flat, V)
+        sw = self.sweep(None, V)
         return _node_data(sw, modes), {x: sw.real(x)[:, 0] for x in modes}, sw.ambiguous.any(axis=-1)
 
     def _factored_nodes(self, V: np.ndarray, modes: list[str]
@@ -563,7 +591,7 @@ class _Truth:
         leaving the slow quartic. Designs where that fails to converge or to give one fast pair and
         four slow roots (the naming's own conditions) are evaluated by eigenvalues."""
         n = len(self.flat)
-        sw0 = sweep(self.m, self.flat, V[:1])
+        sw0 = self.sweep(None, V[:1])
         c = self._coefficients(np.arange(n), V)                # (n, S, 7)
         z = np.empty((n, V.size), dtype=complex)
         quart = np.empty((n, V.size, 5))
@@ -586,7 +614,7 @@ class _Truth:
         ambiguous = sw0.ambiguous[:, 0].copy()
         bad = np.nonzero(~ok & ~ambiguous)[0]
         if bad.size:
-            sw = sweep(self.m, self.flat.take(bad), V)
+            sw = self.sweep(bad, V)
             for k, x in _node_data(sw, modes).items():
                 data[k][bad] = x
             ambiguous[bad] = sw.ambiguous.any(axis=-1)
@@ -597,7 +625,7 @@ class _Truth:
         if self.exact:
             c = self._coefficients(di, v[:, None])[:, 0]
             return _cluster_real({f"slow:{i}": c[:, i] for i in range(1, 5)}, [mode])[mode]
-        return sweep(self.m, self.flat.take(di), v[:, None]).real(mode)[:, 0]
+        return self.sweep(di, v[:, None]).real(mode)[:, 0]
 
 
 def _polish(truth: _Truth, di: np.ndarray, v0: np.ndarray, slope: np.ndarray, mode: str, lo: np.ndarray,

@@ -146,14 +146,18 @@ def sweep(model: str | Model, params: ParameterSet, speeds: ArrayLike) -> ModalS
     ``speeds`` has shape ``(S,)`` (the same for all designs) or ``batch + (S,)``.
     """
     m = get_model(model) if isinstance(model, str) else model
+    v = np.asarray(speeds, dtype=float)
+    return name_matrices(m, m.state_matrix(params, v), params, v)
+
+
+def name_matrices(m: Model, A: np.ndarray, params: ParameterSet, speeds: np.ndarray) -> ModalSweep:
+    """As :func:`sweep`, for state matrices ``A`` of ``m`` already built at ``speeds``."""
     try:
         classifier = CLASSIFIERS[m.id]
     except KeyError:
         raise ModeIdentificationError(f"no mode identification for model {m.id!r}") from None
-    v = np.asarray(speeds, dtype=float)
-    A = m.state_matrix(params, v)
-    ev, roots, ambiguous = classifier(m, A, params, v)
-    return ModalSweep(m.id, v, ev, roots, ambiguous)
+    ev, roots, ambiguous = classifier(m, A, params, speeds)
+    return ModalSweep(m.id, speeds, ev, roots, ambiguous)
 
 
 def _name_wcbm(m: Model, A: np.ndarray, params: ParameterSet, v: np.ndarray

@@ -37,6 +37,13 @@ class Model:
     #: The WCBM's is the slow quartic itself, polynomial in the speed: the fast scan interpolates it
     #: exactly and needs no eigenvalues. The CFA's is factored into the slow quartic and the wobble.
     characteristic: Callable[[ParameterSet, ArrayLike], np.ndarray] | None = None
+    #: ``params -> (P0, P1, P2)`` with the state matrix ``A(v) = P0 + v P1 + v^2 P2``: lets the fast
+    #: scan build state matrices at any (design, speed) without re-evaluating the model.
+    state_polynomial: Callable[[ParameterSet], tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None
+    #: The fast scan's speed panels and their grading (``pyvalidate.indices.IndexSettings``), the
+    #: fewest that meet SPEC's tolerances against the dense grid (``docs/performance.md``).
+    panels: int = 4
+    grading: float = 1.0
 
     @property
     def n_states(self) -> int:
@@ -53,12 +60,14 @@ MODELS: dict[str, Model] = {
                   characteristic=wcbm.characteristic_coefficients),
     "wcbm-cfa": Model("wcbm-cfa", "WCBM with a compliant front assembly (twist axis at height h_W)",
                       cfa.STATES, cfa.INPUTS, cfa.MODES, cfa.state_space,
-                      characteristic=cfa.characteristic_coefficients),
+                      characteristic=cfa.characteristic_coefficients, state_polynomial=cfa.state_polynomial),
     "full-hands-off": Model("full-hands-off", "Compliant front assembly and slipping, relaxing tires; hands off",
-                            full.STATES, full.INPUTS, full.MODES, full.state_space, v_min=0.2),
+                            full.STATES, full.INPUTS, full.MODES, full.state_space, v_min=0.2,
+                            state_polynomial=full.state_polynomial, panels=3, grading=1.3),
     "full-hands-on": Model("full-hands-on", "Full model, rider's arms on the handlebar, bent-forward posture",
                            full.HANDS_ON_STATES, full.HANDS_ON_INPUTS, full.HANDS_ON_MODES,
-                           full.hands_on_state_space, v_min=0.2),
+                           full.hands_on_state_space, v_min=0.2,
+                           state_polynomial=full.hands_on_state_polynomial),
 }
 
 

@@ -24,7 +24,8 @@ import numpy as np
 
 from ..parameters import ArrayLike, ParameterSet
 from . import _generated
-from ._descriptor import descriptor_state_space, parameter_arrays, second_order_characteristic
+from ._descriptor import (descriptor_state_polynomial, descriptor_state_space, parameter_arrays,
+                          second_order_characteristic)
 
 STATES: tuple[str, ...] = _generated.STATES_WCBM_CFA
 INPUTS: tuple[str, ...] = _generated.INPUTS_WCBM_CFA
@@ -44,3 +45,9 @@ def characteristic_coefficients(params: ParameterSet | Mapping[str, ArrayLike], 
     ``B + (S, 7)``."""
     p, shape = parameter_arrays(params)
     return second_order_characteristic(_generated.wcbm_cfa, p, shape, speeds)
+
+
+def state_polynomial(params: ParameterSet | Mapping[str, ArrayLike]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(P0, P1, P2)`` with ``A(v) = P0 + v P1 + v^2 P2``, each ``B + (6, 6)``."""
+    p, shape = parameter_arrays(params)
+    return descriptor_state_polynomial(_generated.wcbm_cfa, p, shape)

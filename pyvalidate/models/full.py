@@ -33,7 +33,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..parameters import ArrayLike, ParameterSet
 from . import _generated
-from ._descriptor import descriptor_state_space, parameter_arrays
+from ._descriptor import descriptor_state_polynomial, descriptor_state_space, parameter_arrays
 
 STATES: tuple[str, ...] = _generated.STATES_FULL_HANDS_OFF
 INPUTS: tuple[str, ...] = _generated.INPUTS_FULL_HANDS_OFF
@@ -46,6 +46,12 @@ def state_space(params: ParameterSet | Mapping[str, ArrayLike], speeds: ArrayLik
     """``full-hands-off``: ``A`` (``B + (S, 12, 12)``) and ``B`` (``B + (S, 12, 3)``)."""
     p, shape = parameter_arrays(params)
     return descriptor_state_space(_generated.full_hands_off, p, shape, speeds)
+
+
+def state_polynomial(params: ParameterSet | Mapping[str, ArrayLike]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``full-hands-off``: ``(P0, P1, P2)`` with ``A(v) = P0 + v P1 + v^2 P2``, each ``B + (12, 12)``."""
+    p, shape = parameter_arrays(params)
+    return descriptor_state_polynomial(_generated.full_hands_off, p, shape)
 
 
 # --- full-hands-on ---------------------------------------------------------------------------
@@ -101,3 +107,10 @@ def hands_on_state_space(params: ParameterSet | Mapping[str, ArrayLike], speeds:
     """``full-hands-on``: ``A`` (``B + (S, 12, 12)``) and ``B`` (``B + (S, 12, 3)``)."""
     q, shape = hands_on_arrays(params)
     return descriptor_state_space(_generated.full_hands_on, q, shape, speeds)
+
+
+def hands_on_state_polynomial(params: ParameterSet | Mapping[str, ArrayLike]
+                              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``full-hands-on``: ``(P0, P1, P2)`` with ``A(v) = P0 + v P1 + v^2 P2``, each ``B + (12, 12)``."""
+    q, shape = hands_on_arrays(params)
+    return descriptor_state_polynomial(_generated.full_hands_on, q, shape)
