@@ -255,3 +255,16 @@ def test_mass_and_static_stiffness_symmetric(model_id: str) -> None:
     rows = [states.index(s) for s in ("phid", "deltad", "betad")]
     K = -A0[..., rows, :][..., :, q]
     np.testing.assert_allclose(K, np.swapaxes(K, -1, -2), rtol=1e-10, atol=1e-9)
+
+
+@pytest.mark.parametrize("model_id", ["wcbm-cfa", "full-hands-off", "full-hands-on"])
+def test_state_polynomial_rebuilds_the_state_matrix(model_id):
+    """The fast scan builds A(v) = P0 + v P1 + v^2 P2 from matrices computed once per design."""
+    m = get_model(model_id)
+    rng = np.random.default_rng(9)
+    p = apply_design({d.name: rng.uniform(d.low, d.high, 8) for d in DORIA2019_TABLE2})
+    P0, P1, P2 = m.state_polynomial(p)
+    v = SPEEDS[:, None, None]
+    A = P0[:, None] + v * P1[:, None] + v**2 * P2[:, None]
+    want = m.state_matrix(p, SPEEDS)
+    assert np.max(np.abs(A - want)) <= 1e-12 * np.max(np.abs(want))

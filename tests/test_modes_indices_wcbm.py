@@ -143,3 +143,24 @@ def test_exact_characteristic_path_equals_eigenvalue_path():
         np.testing.assert_allclose(a[name], b[name], rtol=0, atol=SPEED_TOL)
     for name in ("A_weave", "A_capsize", "SsA2"):
         np.testing.assert_allclose(a[name], b[name], rtol=AREA_RTOL_SPEC)
+
+
+@pytest.mark.parametrize("bad", [{"grading": 0.1}, {"grading": float("nan")}, {"panels": 0}])
+def test_bad_scan_settings_are_refused(bad):
+    from pyvalidate.errors import InputError
+    with pytest.raises(InputError, match=next(iter(bad))):
+        IndexSettings(**bad)
+
+
+def test_model_panels_are_the_default_and_can_be_overridden():
+    """The fast scan takes the model's panels unless told otherwise; 4 panels of hands-off give the
+    same indices as its default 3 graded ones (both within SPEC of each other)."""
+    rng = np.random.default_rng(13)
+    params = apply_design({d.name: rng.uniform(d.low, d.high, 50) for d in DORIA2019_TABLE2})
+    a = compute("full-hands-off", params)
+    b = compute("full-hands-off", params, IndexSettings(panels=4, grading=1.0))
+    assert a.settings.panels == 3 and b.settings.panels == 4
+    for name in ("v_weave", "Ssr2"):
+        np.testing.assert_allclose(a[name], b[name], rtol=0, atol=SPEED_TOL)
+    for name in ("A_weave", "A_capsize", "A_wobble", "SsA2"):
+        np.testing.assert_allclose(a[name], b[name], rtol=AREA_RTOL_SPEC)
