@@ -154,6 +154,9 @@ def main() -> None:
         print(f"{mid}: {args.designs} designs, {amb.sum()} ambiguous on the dense grid, "
               f"{fast.ambiguous.sum()} in the fast scan; {(jump & named).sum()} with a mode exchange "
               f"(a named real part jumps); dense reference {t_ref:.0f} s")
+        if (jump | fast.exchange).any():
+            print(f"  mode exchange flagged by the fast scan: {fast.exchange.sum()}, on the dense grid: "
+                  f"{jump.sum()}, by both: {(jump & fast.exchange).sum()}")
         _compare(fast, ref, named & ~jump, "designs without a mode exchange")
         if (jump & named).any():
             _compare(fast, ref, named & jump, "designs with a mode exchange (reported, not in SPEC's check)")

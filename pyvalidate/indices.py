@@ -43,6 +43,10 @@ INDEX_NAMES: tuple[str, ...] = ("v_weave", "v_capsize", "v_wobble", "Ssr2", "Ssr
 
 _STABILITY_MODES = ("weave", "capsize", "wobble")
 
+#: A named real part that changes by more than this (1/s) across an event, between speeds 1e-9 of the
+#: piece (or 1e-9 m/s) apart, jumps: the slow roots re-pair there (a *mode exchange*, docs/modes.md).
+JUMP = 0.02
+
 
 @dataclass(frozen=True)
 class IndexSettings:
@@ -121,6 +125,9 @@ class StabilityIndices:
     ``reasons[name][i]`` says why index ``name`` is none for design ``i`` (empty
     string where it has a value). ``ambiguous[i]`` is True where the modes of design
     ``i`` could not be named at some evaluated speed; its indices are then none.
+    ``exchange[i]`` is True where a named real part of design ``i`` jumps at an event found
+    by the scan (a *mode exchange*: the slow roots re-pair between two modes, see
+    ``docs/modes.md``); its indices are kept, and follow the naming rule there.
     """
 
     model: str
@@ -129,6 +136,11 @@ class StabilityIndices:
     ambiguous: np.ndarray
     settings: IndexSettings = field(default_factory=IndexSettings)
     events: dict[str, list[list[float]]] = field(default_factory=dict)
+    exchange: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.exchange is None:
+            self.exchange = np.zeros(len(self.ambiguous), dtype=bool)
 
     def __len__(self) -> int:
         return len(self.ambiguous)
@@ -179,6 +191,7 @@ class _Scan:
     ssr: dict[tuple[str, ...], np.ndarray]         # group -> length of the speeds where all are stable
     ssa: dict[tuple[str, ...], np.ndarray]         # group -> integral of min |Re| where all are stable
     ambiguous: np.ndarray
+    exchange: np.ndarray                           # a named real part jumps at an event
 
 
 _GROUPS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
@@ -217,7 +230,7 @@ def _assemble(m: Model, n: int, modes: list[str], scan: _Scan, s: IndexSettings)
         for k in INDEX_NAMES:
             values[k] = np.where(ambiguous, np.nan, values[k])
             reasons[k][ambiguous] = "mode identification ambiguous for this design"
-    return StabilityIndices(m.id, values, reasons, ambiguous, s, scan.events)
+    return StabilityIndices(m.id, values, reasons, ambiguous, s, scan.events, scan.exchange & ~ambiguous)
 
 
 def _groups(modes: list[str]) -> list[tuple[str, ...]]:
@@ -259,7 +272,15 @@ def _scan_refine(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
     totals = integrate(integrands, owner, a, b, n, s.quad_atol, s.quad_rtol)
     centre = sweep(m, flat.take(owner), (0.5 * (a + b))[:, None])
     sums = _sums(totals, {x: centre.real(x)[:, 0] for x in modes}, b - a, owner, n, modes)
-    return _Scan({x: sw.real(x).reshape(n, -1)[:, 0] for x in modes}, events, *sums, ambiguous)
+    ev_d = np.array([i for name in events for i in range(n) for _ in events[name][i]], dtype=int)
+    ev_v = np.array([v for name in events for i in range(n) for v in events[name][i]], dtype=float)
+    exchange = np.zeros(n, dtype=bool)
+    if ev_d.size:
+        lo_sw = sweep(m, flat.take(ev_d), np.maximum(ev_v - 1e-9, s.v_min)[:, None])
+        hi_sw = sweep(m, flat.take(ev_d), np.minimum(ev_v + 1e-9, s.v_max)[:, None])
+        jump = np.logical_or.reduce([np.abs(hi_sw.real(x) - lo_sw.real(x))[:, 0] > JUMP for x in modes])
+        exchange[ev_d[jump]] = True
+    return _Scan({x: sw.real(x).reshape(n, -1)[:, 0] for x in modes}, events, *sums, ambiguous, exchange)
 
 
 def _integrands(R: dict[str, np.ndarray], dv: np.ndarray, modes: list[str]) -> dict[str, np.ndarray]:
@@ -451,6 +472,12 @@ def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
         for i, v in zip(pieces.d[er[sel]], ve[sel], strict=True):
             events[name][i].append(float(v))
     es, evv = se, ve
+    exchange = np.zeros(n, dtype=bool)
+    if er.size:
+        lo_r = real_at(er, np.maximum(se - 1e-9, 0.0)[:, None])
+        hi_r = real_at(er, np.minimum(se + 1e-9, 1.0)[:, None])
+        jump = np.logical_or.reduce([np.abs(hi_r[x] - lo_r[x])[:, 0] > JUMP for x in modes])
+        exchange[pieces.d[er[jump]]] = True
 
     # --- integrate the interpolants between events (only the sub-intervals that exist) ----------------
     order = np.lexsort((es, er))
@@ -479,7 +506,7 @@ def _scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Inde
     totals = integrate(integrands, pieces.d[piece], lo_s, hi_s, n, s.quad_atol, s.quad_rtol)
     centre = real_at(piece, (0.5 * (lo_s + hi_s))[:, None])
     sums = _sums(totals, {x: centre[x][:, 0] for x in modes}, bv[lo + 1] - bv[lo], pieces.d[piece], n, modes)
-    return _Scan(at_zero, events, *sums, ambiguous)
+    return _Scan(at_zero, events, *sums, ambiguous, exchange)
 
 
 @dataclass

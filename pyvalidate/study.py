@@ -77,6 +77,7 @@ class ModelResults:
     reason_codes: np.ndarray  # (n, I) int32 into reason_table; 0 ("") where a value exists
     reason_table: list[str]
     ambiguous: np.ndarray     # (n,) bool
+    exchange: np.ndarray      # (n,) bool: a named real part jumps (mode exchange, docs/modes.md)
 
     def reasons(self, j: int) -> np.ndarray:
         """Why index ``j`` is none, per design ("" where it has a value)."""
@@ -121,7 +122,7 @@ def evaluate_chunk(model: str, names: tuple[str, ...], rows: np.ndarray, v_max: 
     table, codes = np.unique(np.concatenate([[""], reasons.ravel().astype(str)]), return_inverse=True)
     return {"values": values, "reason_codes": codes[1:].reshape(reasons.shape).astype(np.int32),
             "reason_table": table.astype(str), "ambiguous": np.asarray(res.ambiguous, dtype=bool),
-            "seconds": time.perf_counter() - t0, "peak_rss_bytes": _peak_rss()}
+            "exchange": np.asarray(res.exchange, dtype=bool), "seconds": time.perf_counter() - t0, "peak_rss_bytes": _peak_rss()}
 
 
 def _peak_rss() -> int:
@@ -142,6 +143,7 @@ def write_chunk(path: Path, chunk: Chunk, result: dict[str, Any], key: str) -> N
     with open(tmp, "wb") as f:
         np.savez(f, values=result["values"], reason_codes=result["reason_codes"],
                  reason_table=result["reason_table"], ambiguous=result["ambiguous"],
+                 exchange=result["exchange"],
                  meta=np.array([key, chunk.model, str(chunk.index), str(chunk.start), str(chunk.stop)]),
                  seconds=np.array(result["seconds"]))
         f.flush()
@@ -157,7 +159,8 @@ def read_chunk(path: Path, chunk: Chunk, key: str, indices: tuple[str, ...]) -> 
     try:
         with np.load(path, allow_pickle=False) as z:
             meta = [str(x) for x in z["meta"]]
-            data = {k: z[k] for k in ("values", "reason_codes", "reason_table", "ambiguous", "seconds")}
+            data = {k: z[k] for k in ("values", "reason_codes", "reason_table", "ambiguous", "exchange",
+                                      "seconds")}
     except (OSError, ValueError, KeyError, EOFError):
         return None  # damaged or foreign file: recompute it
     if meta[0] != key or meta[1:] != [chunk.model, str(chunk.index), str(chunk.start), str(chunk.stop)]:
@@ -398,7 +401,8 @@ def run_study(config: StudyConfig, out: str | Path, *, workers: int | str | None
         m: {"values": np.full((n, len(config.indices)), np.nan),
             "reason_codes": np.zeros((n, len(config.indices)), dtype=np.int32),
             "reason_table": {"": 0},
-            "ambiguous": np.zeros(n, dtype=bool)} for m in config.models}
+            "ambiguous": np.zeros(n, dtype=bool), "exchange": np.zeros(n, dtype=bool)}
+        for m in config.models}
     compute_seconds = dict.fromkeys(config.models, 0.0)
     worker_rss = [0]  # largest peak RSS a worker reported (chunks computed in this run)
 
@@ -410,6 +414,7 @@ def run_study(config: StudyConfig, out: str | Path, *, workers: int | str | None
                          dtype=np.int32)
         s["reason_codes"][chunk.start:chunk.stop] = local[result["reason_codes"]]
         s["ambiguous"][chunk.start:chunk.stop] = result["ambiguous"]
+        s["exchange"][chunk.start:chunk.stop] = result["exchange"]
         compute_seconds[chunk.model] += result["seconds"]
         worker_rss[0] = max(worker_rss[0], result.get("peak_rss_bytes", 0))
 
@@ -452,7 +457,7 @@ def run_study(config: StudyConfig, out: str | Path, *, workers: int | str | None
 
         t = time.perf_counter()
         models = {m: ModelResults(m, config.indices, s["values"], s["reason_codes"], list(s["reason_table"]),
-                                  s["ambiguous"]) for m, s in store.items()}
+                                  s["ambiguous"], s["exchange"]) for m, s in store.items()}
         sensitivity = _sensitivity(config, X, models, backend, progress)
         timings["sensitivity"] = time.perf_counter() - t
     finally:

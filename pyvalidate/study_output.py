@@ -58,7 +58,7 @@ def write_outputs(res: StudyResults, figures: bool = True, t_start: float | None
     for m, r in res.models.items():
         name = f"designs-{m}.csv"
         write_designs_csv(out / name, res.config.parameter_names, res.designs, r.indices, r.values,
-                          r.ambiguous)
+                          r.ambiguous, r.exchange)
         files.append(name)
     sens = sensitivity_json(res)
     corr = correlation_json(res)
@@ -97,21 +97,24 @@ def _num(x: float) -> str:
 
 
 def write_designs_csv(path: Path, names: tuple[str, ...], X: np.ndarray, indices: tuple[str, ...],
-                      values: np.ndarray, ambiguous: np.ndarray, block: int = 4096) -> None:
-    """One row per design: its number, the design parameters, every index (empty = none), ambiguity.
+                      values: np.ndarray, ambiguous: np.ndarray, exchange: np.ndarray,
+                      block: int = 4096) -> None:
+    """One row per design: its number, the design parameters, every index (empty = none), ambiguity,
+    mode exchange (1 where a named real part jumps, ``docs/modes.md``).
 
     Floats are written as their shortest round-trip text; streamed in blocks of rows
     (memory bounded by ``block``), atomically.
     """
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     with open(tmp, "w", encoding="utf-8", newline="") as f:
-        f.write(",".join(("design", *names, *indices, "ambiguous")) + "\n")
+        f.write(",".join(("design", *names, *indices, "ambiguous", "mode_exchange")) + "\n")
         for s in range(0, len(X), block):
             e = min(s + block, len(X))
             cols = [[str(i) for i in range(s, e)]]
             cols += [_column(X[s:e, j]) for j in range(X.shape[1])]
             cols += [_column(values[s:e, j]) for j in range(values.shape[1])]
             cols.append(["1" if a else "0" for a in ambiguous[s:e].tolist()])
+            cols.append(["1" if a else "0" for a in exchange[s:e].tolist()])
             f.write("".join(",".join(row) + "\n" for row in zip(*cols, strict=True)))
     os.replace(tmp, path)
 
@@ -149,6 +152,7 @@ def sensitivity_json(res: StudyResults) -> dict[str, Any]:
             "confidence_level": res.config.confidence_level,
             "bootstrap_resamples": res.config.bootstrap_resamples, "n_designs": res.config.n_designs,
             "models": {m: {"n_ambiguous": int(np.count_nonzero(res.models[m].ambiguous)),
+                           "n_mode_exchange": int(np.count_nonzero(res.models[m].exchange)),
                            "indices": {k: _index_json(s, names) for k, s in per.items()}}
                        for m, per in res.sensitivity.items()}}
 

@@ -75,7 +75,9 @@ def summary_markdown(sens: dict[str, Any], corr: dict[str, Any]) -> str:
              f"parameters with S1 ≥ {DRIVER_S1:g}; largest S2; Pearson rho, two strongest.",
              ""]
     for m, md in sens["models"].items():
-        lines += [f"## {m}", "", f"Designs with ambiguous mode identification: {md['n_ambiguous']}.", "",
+        lines += [f"## {m}", "", f"Designs with ambiguous mode identification: {md['n_ambiguous']}; "
+                  f"with a mode exchange (a named real part jumps; indices kept, docs/modes.md): "
+                  f"{md.get('n_mode_exchange', 0)}.", "",
                   "| index | drivers (S1) | ΣS1 | ΣS2 | higher order | largest S2 | rho |",
                   "|---|---|---:|---:|---:|---|---|"]
         for k, d in md["indices"].items():
@@ -137,7 +139,10 @@ def write_report(out: Path) -> Path:
     for m, md in sens["models"].items():
         parts.append(f"<h2 id='{html.escape(m)}'>{html.escape(m)}</h2>")
         parts.append(f"<p>{md['n_ambiguous']} of {sens['n_designs']} designs had ambiguous mode "
-                     "identification (their indices are none).</p>")
+                     f"identification (their indices are none); {md.get('n_mode_exchange', 0)} had a mode "
+                     "exchange: the slow roots re-pair between two modes within a few mm/s and a named "
+                     "real part jumps there; their indices are kept and follow the naming rule "
+                     "(docs/modes.md).</p>")
         for fig, alt in (("eig", "eigenvalues of the reference bicycle"), ("variance", "variance shares"),
                          ("correlation", "correlation circles")):
             src = f"{FIGURE_DIR}/{fig}-{m}.png"

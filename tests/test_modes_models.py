@@ -129,3 +129,19 @@ def test_slow_cluster_in_real_arithmetic_equals_naming_of_eigenvalues(model_id):
                       (split_w, ((r["weave"][..., 0] - r["weave"][..., 1]) ** 2).real),
                       (split_c, ((r["capsize"][..., 0] - r["castor"][..., 0]) ** 2).real)):
         assert np.max(np.abs(got - want) / (1 + np.abs(want))) < TOL
+
+
+def test_mode_exchange_is_flagged_by_both_scans():
+    """Hands-on designs where the slow roots re-pair and a named real part jumps are flagged (values
+    kept) by the fast scan, from its interpolants, and by the reference scan, from true eigenvalues
+    at 1e-9 m/s either side of every event; the models without arms have none."""
+    rng = np.random.default_rng(2019)
+    p = apply_design({d.name: rng.uniform(d.low, d.high, 120) for d in DORIA2019_TABLE2})
+    fast = compute("full-hands-on", p)
+    ref = compute("full-hands-on", p, IndexSettings(method="refine"))
+    both = fast.exchange & ref.exchange
+    assert both.sum() >= 3
+    assert both.sum() >= 0.8 * max(fast.exchange.sum(), ref.exchange.sum())
+    assert np.all(np.isfinite(fast["A_weave"][fast.exchange]))     # kept, not dropped
+    for model_id in ("wcbm", "wcbm-cfa", "full-hands-off"):
+        assert not compute(model_id, p).exchange.any()

@@ -316,7 +316,7 @@ def test_study_tables_hold_the_engine_values_and_the_not_applicable_reasons(refe
     direct = compute("wcbm", p).design(0)
     for k in ("v_weave", "v_capsize", "Ssr2", "A_weave", "SsA2"):
         assert float(row[k]) == pytest.approx(direct[k], rel=1e-9, abs=1e-9)
-    assert row["v_wobble"] == "" and row["ambiguous"] == "0"
+    assert row["v_wobble"] == "" and row["ambiguous"] == "0" and row["mode_exchange"] == "0"
     sens = json.loads((out / "sensitivity.json").read_text())["models"]["wcbm"]["indices"]
     for k in ("v_wobble", "A_wobble", "Ssr3", "SsA3"):
         assert not sens[k]["applicable"] and sens[k]["reason"] == "model wcbm has no wobble mode"
