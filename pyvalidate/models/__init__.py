@@ -67,7 +67,7 @@ MODELS: dict[str, Model] = {
     "full-hands-on": Model("full-hands-on", "Full model, rider's arms on the handlebar, bent-forward posture",
                            full.HANDS_ON_STATES, full.HANDS_ON_INPUTS, full.HANDS_ON_MODES,
                            full.hands_on_state_space, v_min=0.2,
-                           state_polynomial=full.hands_on_state_polynomial),
+                           state_polynomial=full.hands_on_state_polynomial, panels=3, grading=2.0),
 }
 
 
