@@ -1,7 +1,7 @@
 """Wall time and peak memory of the DOE study against the number of designs and the backend.
 
     .venv/bin/python benchmarks/scaling_study.py [--models wcbm] [--sizes 1152 9216 36864 147456]
-        [--backends 1 2 dask] [--max-seconds 300] [--markdown]
+        [--backends 1 2 dask] [--max-seconds 300]
 
 Each case runs in a fresh Python process (``run_study`` with figures, into a
 temporary folder), so memory and start-up are measured per case. The sizes are the
