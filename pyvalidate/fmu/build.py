@@ -5,9 +5,10 @@ The pipeline, per model (see ``docs/fmu.md``)::
     modelica/Pyvalidate/*.mo
       -> syntax check of every file (rumoca.validate; errors name file and line)
       -> rumoca flatten (flat Modelica of one class)
-      -> lowering (pyvalidate.fmu.lowering: derived parameters become plain parameters
-         computed by generated C, explicit algebraic variables are inlined, so that
-         rumoca's c-ode target accepts the model)
+      -> lowering (pyvalidate.fmu.flat reads the flat text, pyvalidate.fmu.lowering:
+         derived parameters become plain parameters computed by generated C
+         (pyvalidate.fmu.c_expression), explicit algebraic variables are inlined,
+         so that rumoca's c-ode target accepts the model)
       -> rumoca c-ode (the right-hand side in C) -> scope fix of its temporaries
       -> model_meta.h + modelDescription.xml (generated) + fmi2_wrapper.c (generic)
       -> C compiler -> binaries/linux64/<id>.so
@@ -33,6 +34,7 @@ from pathlib import Path
 
 from ..errors import FMUError, InputError
 from .archive import zip_tree
+from .c_expression import to_c
 from .frontend import (
     check_syntax,
     fix_temporaries_scope,
@@ -43,7 +45,7 @@ from .frontend import (
     source_files,
 )
 from .frontend import experiment as experiment_of
-from .lowering import LoweredModel, lower, to_c
+from .lowering import LoweredModel, lower
 from .manifest import (
     BUILD_FORMAT,
     WRAPPER_SOURCE,

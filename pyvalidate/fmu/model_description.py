@@ -10,7 +10,8 @@ import xml.etree.ElementTree as ET
 from collections.abc import Iterable
 
 from ..errors import FMUError
-from .lowering import Declaration, LoweredModel
+from .flat import Declaration
+from .lowering import LoweredModel
 from .spec import FMUSpec
 from .toolchain import Toolchain
 
@@ -89,7 +90,6 @@ def model_description(spec: FMUSpec, lowered: LoweredModel, guid: str, states: l
                       p0: list[float], experiment: dict[str, float], c_sources: list[str],
                       tools: Toolchain, source_hash: str) -> bytes:
     """The modelDescription.xml of the FMU (value references as in fmi2_wrapper.c)."""
-    nx = len(states)
     root = ET.Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": spec.class_name, "guid": guid,
         "description": lowered.description or spec.class_name,
@@ -99,6 +99,26 @@ def model_description(spec: FMUSpec, lowered: LoweredModel, guid: str, states: l
         "variableNamingConvention": "structured", "numberOfEventIndicators": "0",
         "version": source_hash[:12],
     })
+    _add_interfaces(root, spec, c_sources)
+    _add_units(root, states, [*params, *inputs])
+    ET.SubElement(root, "DefaultExperiment", {
+        "startTime": repr(experiment.get("startTime", 0.0)),
+        "stopTime": repr(experiment.get("stopTime", 10.0)),
+        "tolerance": repr(experiment.get("tolerance", 1e-6)),
+        "stepSize": repr(experiment.get("stepSize", 0.01)),
+    })
+    der_index = _add_variables(ET.SubElement(root, "ModelVariables"), states, params, inputs, x0, p0)
+    structure = ET.SubElement(root, "ModelStructure")
+    for section in ("Derivatives", "InitialUnknowns"):
+        element = ET.SubElement(structure, section)
+        for i in der_index:
+            ET.SubElement(element, "Unknown", {"index": str(i)})
+    ET.indent(root)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
+
+
+def _add_interfaces(root: ET.Element, spec: FMUSpec, c_sources: list[str]) -> None:
+    """The ModelExchange and CoSimulation elements, with their capabilities and C source files."""
     caps = {"modelIdentifier": spec.model_identifier, "canGetAndSetFMUstate": "true",
             "canSerializeFMUstate": "true", "providesDirectionalDerivative": "true",
             "canNotUseMemoryManagementFunctions": "true"}
@@ -108,40 +128,33 @@ def model_description(spec: FMUSpec, lowered: LoweredModel, guid: str, states: l
         files = ET.SubElement(element, "SourceFiles")
         for name in c_sources:
             ET.SubElement(files, "File", {"name": name})
-    units = sorted({u for d in (*states, *params, *inputs) if (u := unit_of(d))}
+
+
+def _add_units(root: ET.Element, states: list[Declaration], others: list[Declaration]) -> None:
+    """The UnitDefinitions: every unit declared, and the units of the states' time derivatives."""
+    units = sorted({u for d in (*states, *others) if (u := unit_of(d))}
                    | {per_second(u) for d in states if (u := unit_of(d))})
     if units:
         unit_defs = ET.SubElement(root, "UnitDefinitions")
         for u in units:
             ET.SubElement(unit_defs, "Unit", {"name": u})
-    ET.SubElement(root, "DefaultExperiment", {
-        "startTime": repr(experiment.get("startTime", 0.0)),
-        "stopTime": repr(experiment.get("stopTime", 10.0)),
-        "tolerance": repr(experiment.get("tolerance", 1e-6)),
-        "stepSize": repr(experiment.get("stepSize", 0.01)),
-    })
-    variables = ET.SubElement(root, "ModelVariables")
-    index = 0
+
+
+def _add_variables(variables: ET.Element, states: list[Declaration], params: list[Declaration],
+                   inputs: list[Declaration], x0: list[float], p0: list[float]) -> list[int]:
+    """The ScalarVariables: states, their derivatives, parameters, inputs (value references in this
+    order, as in fmi2_wrapper.c); returns the (1-based) indices of the derivatives."""
+    nx = len(states)
 
     def add(name: str, vr: int, attrs: dict[str, str], real: dict[str, str], description: str | None) -> int:
-        nonlocal index
         extra = {"description": description} if description else {}
         sv = ET.SubElement(variables, "ScalarVariable",
                            {"name": name, "valueReference": str(vr), **attrs, **extra})
         ET.SubElement(sv, "Real", real)
-        index += 1
-        return index
-
-    def real_attrs(d: Declaration, start: float | None) -> dict[str, str]:
-        out = {}
-        if (u := unit_of(d)) is not None:
-            out["unit"] = u
-        if start is not None:
-            out["start"] = repr(float(start))
-        return out
+        return len(variables)  # the index of a variable counts the ScalarVariables from 1
 
     state_index = [add(d.name, k, {"causality": "local", "variability": "continuous", "initial": "exact"},
-                       real_attrs(d, x0[k]), description_of(d)) for k, d in enumerate(states)]
+                       _real_attrs(d, x0[k]), description_of(d)) for k, d in enumerate(states)]
     der_index = []
     for k, d in enumerate(states):
         real = {"derivative": str(state_index[k])}
@@ -152,16 +165,18 @@ def model_description(spec: FMUSpec, lowered: LoweredModel, guid: str, states: l
                              real, f"time derivative of {d.name}"))
     for j, d in enumerate(params):
         add(d.name, 2 * nx + j, {"causality": "parameter", "variability": "tunable", "initial": "exact"},
-            real_attrs(d, p0[j]), description_of(d))
+            _real_attrs(d, p0[j]), description_of(d))
     for j, d in enumerate(inputs):
         add(d.name, 2 * nx + len(params) + j, {"causality": "input", "variability": "continuous"},
-            real_attrs(d, p0[len(params) + j]), description_of(d))
-    structure = ET.SubElement(root, "ModelStructure")
-    derivatives = ET.SubElement(structure, "Derivatives")
-    for i in der_index:
-        ET.SubElement(derivatives, "Unknown", {"index": str(i)})
-    initial = ET.SubElement(structure, "InitialUnknowns")
-    for i in der_index:
-        ET.SubElement(initial, "Unknown", {"index": str(i)})
-    ET.indent(root)
-    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
+            _real_attrs(d, p0[len(params) + j]), description_of(d))
+    return der_index
+
+
+def _real_attrs(d: Declaration, start: float | None) -> dict[str, str]:
+    """The attributes of a variable's Real element: its unit and start value, where it has them."""
+    out = {}
+    if (u := unit_of(d)) is not None:
+        out["unit"] = u
+    if start is not None:
+        out["start"] = repr(float(start))
+    return out
