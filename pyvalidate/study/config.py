@@ -234,6 +234,26 @@ def parse_study(data: Mapping[str, Any], label: str = "<study>",
                 overrides: Mapping[str, Any] | None = None) -> StudyConfig:
     """Validate the study tables ``data`` (as read from TOML); see :func:`load_study`."""
     problems: list[str] = []
+    tables = _tables(data, problems)
+    values, field = _settings(tables, overrides)
+    variants = _variants(data.get("variants", {}), problems)
+    parameters = _parameters(data.get("parameters"), problems)
+    _check_settings(values, field, len(parameters), problems)
+    if problems:
+        raise InputError(f"{label}: " + "; ".join(problems))
+    return StudyConfig(name=values["name"], description=values["description"], parameters=tuple(parameters),
+                       samples=int(values["samples"]), seed=int(values["seed"]),
+                       models=tuple(values["models"]), indices=tuple(values["indices"]),
+                       chunk_size=int(values["chunk_size"]), v_max=float(values["v_max"]),
+                       bootstrap_resamples=int(values["bootstrap_resamples"]),
+                       confidence_level=float(values["confidence_level"]), source=label, **variants)
+
+
+# --- helpers --------------------------------------------------------------------------------
+
+
+def _tables(data: Mapping[str, Any], problems: list[str]) -> dict[str, Mapping[str, Any]]:
+    """The tables of :data:`_KEYS` (empty where missing); unknown tables and keys are problems."""
     for table in data:
         if table not in (*_KEYS, "variants", "parameters"):
             problems.append(f"[{table}]: unknown table; allowed: "
@@ -248,8 +268,14 @@ def parse_study(data: Mapping[str, Any], label: str = "<study>",
             if k not in keys:
                 problems.append(f"{table}.{k}: unknown key; allowed: {', '.join(keys)}")
         tables[table] = t
-    study, speeds, sens = tables["study"], tables["speeds"], tables["sensitivity"]
+    return tables
 
+
+def _settings(tables: Mapping[str, Mapping[str, Any]], overrides: Mapping[str, Any] | None
+              ) -> tuple[dict[str, Any], dict[str, str]]:
+    """The settings (defaults filled in, ``overrides`` applied, still unchecked) and, for each, the
+    field a problem names: ``table.key``, or the CLI flag of an override. An unknown override raises."""
+    study, speeds, sens = tables["study"], tables["speeds"], tables["sensitivity"]
     values: dict[str, Any] = {
         "name": study.get("name", "study"), "description": study.get("description", ""),
         "samples": study.get("samples"), "seed": study.get("seed"), "models": study.get("models"),
@@ -265,10 +291,12 @@ def parse_study(data: Mapping[str, Any], label: str = "<study>",
         if v is not None:
             values[k] = v
             field[k] = f"--{k.replace('_', '-')}"
+    return values, field
 
-    variants = _variants(data.get("variants", {}), problems)
-    parameters = _parameters(data.get("parameters"), problems)
-    D = len(parameters)
+
+def _check_settings(values: dict[str, Any], field: Mapping[str, str], D: int, problems: list[str]
+                    ) -> None:
+    """Every setting checked (``D`` design parameters given); what is wrong goes into ``problems``."""
     _check_int(values, "seed", field, problems, minimum=0)
     _check_int(values, "chunk_size", field, problems, minimum=1)
     _check_int(values, "bootstrap_resamples", field, problems, minimum=2)
@@ -288,18 +316,6 @@ def parse_study(data: Mapping[str, Any], label: str = "<study>",
             problems.append(f"{field[k]} = {values[k]!r}: must be a string")
     _check_names(values, "models", field, problems, _registered_models())
     _check_names(values, "indices", field, problems, INDEX_NAMES)
-
-    if problems:
-        raise InputError(f"{label}: " + "; ".join(problems))
-    return StudyConfig(name=values["name"], description=values["description"], parameters=tuple(parameters),
-                       samples=int(values["samples"]), seed=int(values["seed"]),
-                       models=tuple(values["models"]), indices=tuple(values["indices"]),
-                       chunk_size=int(values["chunk_size"]), v_max=float(values["v_max"]),
-                       bootstrap_resamples=int(values["bootstrap_resamples"]),
-                       confidence_level=float(values["confidence_level"]), source=label, **variants)
-
-
-# --- helpers --------------------------------------------------------------------------------
 
 
 def _registered_models() -> tuple[str, ...]:

@@ -139,68 +139,86 @@ def _variants_text(settings: dict) -> str:
 def write_report(out: Path) -> Path:
     """``report.html`` of the study folder ``out`` (figures must exist)."""
     sens, corr, run = _load(out, "sensitivity.json"), _load(out, "correlation.json"), _load(out, "run.json")
-    params = sens["parameters"]
-    parts: list[str] = []
+    parts = _introduction(sens, run)
+    for m, md in sens["models"].items():
+        parts += _model_section(out, m, md, corr["models"][m], sens)
+    parts.append(f"<h2>Run</h2><pre>{html.escape(json.dumps(run, indent=1))}</pre>")
+    path = out / "report.html"
+    write_text(path, _page(sens["study"], "".join(parts)))
+    write_text(out / "summary.md", summary_markdown(sens, corr))
+    return path
+
+
+def _introduction(sens: dict[str, Any], run: dict[str, Any]) -> list[str]:
+    """The settings of the study in a sentence, and the wall times of its stages."""
     settings = run["settings"]
-    parts.append(f"<p>{html.escape(settings.get('description', ''))}</p>"
-                 f"<p>{sens['n_designs']} designs (Saltelli base N = {settings['base']}, second order, "
-                 f"seed {run['seed']}), speeds from each model's lowest speed to {settings['v_max']:g} m/s, "
-                 f"{_variants_text(settings)}confidence intervals "
-                 f"{100 * sens['confidence_level']:.0f} % from {sens['bootstrap_resamples']} "
-                 "bootstrap resamples. "
-                 "Cells: value &plusmn; confidence half-width. <em>n/a</em>: not applicable (reason given); "
-                 "<em>partial</em>: estimated on the base points where the index exists.</p>")
+    parts = [f"<p>{html.escape(settings.get('description', ''))}</p>"
+             f"<p>{sens['n_designs']} designs (Saltelli base N = {settings['base']}, second order, "
+             f"seed {run['seed']}), speeds from each model's lowest speed to {settings['v_max']:g} m/s, "
+             f"{_variants_text(settings)}confidence intervals "
+             f"{100 * sens['confidence_level']:.0f} % from {sens['bootstrap_resamples']} "
+             "bootstrap resamples. "
+             "Cells: value &plusmn; confidence half-width. <em>n/a</em>: not applicable (reason given); "
+             "<em>partial</em>: estimated on the base points where the index exists.</p>"]
     t = run.get("timings_s", {})
     parts.append("<p>Wall time: " + ", ".join(f"{html.escape(k)} {v:.2f} s" for k, v in t.items()
                                               if "[" not in k) + "</p>")
-    for m, md in sens["models"].items():
-        parts.append(f"<h2 id='{html.escape(m)}'>{html.escape(m)}</h2>")
-        parts.append(f"<p>{md['n_ambiguous']} of {sens['n_designs']} designs had ambiguous mode "
-                     f"identification (their indices are none); {md.get('n_mode_exchange', 0)} had a mode "
-                     "exchange: the slow roots re-pair between two modes within a few mm/s and a named "
-                     "real part jumps there; their indices are kept and follow the naming rule "
-                     "(docs/modes.md).</p>")
-        for fig, alt in (("eig", "eigenvalues of the reference bicycle"), ("variance", "variance shares"),
-                         ("correlation", "correlation circles")):
-            src = f"{FIGURE_DIR}/{fig}-{m}.png"
-            if (out / src).is_file():
-                parts.append(f"<figure><img src='{html.escape(src)}' alt='{alt}, {html.escape(m)}'></figure>")
-        head = "".join(f"<th>{html.escape(p)}</th>" for p in params)
-        rows = []
-        for k, d in md["indices"].items():
-            if not d["applicable"]:
-                rows.append(f"<tr><th>{html.escape(k)}</th><td colspan='{len(params) + 3}' class='na'>n/a: "
-                            f"{html.escape(d['reason'])}</td></tr>")
-                continue
-            s1 = "".join(f"<td>{d['S1'][p]:.3f} &plusmn; {d['S1_conf'][p]:.3f}<br><small>ST "
-                         f"{d['ST'][p]:.3f}</small></td>" for p in params)
-            flag = " <small>(partial)</small>" if d["partial"] else ""
-            rows.append(f"<tr><th>{html.escape(k)}{flag}</th>{s1}<td>{d['sum_S1']:.3f}</td>"
-                        f"<td>{d['sum_S2']:.3f}</td><td>{d['higher_order']:.3f} &plusmn; "
-                        f"{d['higher_order_conf']:.3f}</td></tr>")
-        parts.append(f"<table><tr><th>index</th>{head}<th>&Sigma;S1</th><th>&Sigma;S2</th>"
-                     f"<th>higher</th></tr>{''.join(rows)}</table>")
-        notes = [f"{k}: {n}" for k, d in md["indices"].items() for n in d["notes"]]
-        if notes:
-            parts.append("<ul>" + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>")
-        crow = []
-        for k, d in corr["models"][m].items():
-            cells = ("".join(f"<td>{d['pearson'][p]:+.3f}</td>" for p in params) if d["applicable"]
-                     else f"<td colspan='{len(params)}' class='na'>n/a: {html.escape(d['reason'])}</td>")
-            crow.append(f"<tr><th>{html.escape(k)}</th>{cells}<td>{d['n']}</td></tr>")
-        parts.append(f"<h3>Pearson correlation</h3><table><tr><th>index</th>{head}<th>n</th></tr>"
-                     f"{''.join(crow)}</table>")
-    parts.append(f"<h2>Run</h2><pre>{html.escape(json.dumps(run, indent=1))}</pre>")
-    page = f"""<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>pyvalidate study {html.escape(sens['study'])}</title>
+    return parts
+
+
+def _model_section(out: Path, m: str, md: dict[str, Any], cm: dict[str, Any], sens: dict[str, Any]
+                   ) -> list[str]:
+    """The section of model ``m``: mode identification, figures, the Sobol and the correlation tables."""
+    params = sens["parameters"]
+    parts = [f"<h2 id='{html.escape(m)}'>{html.escape(m)}</h2>",
+             f"<p>{md['n_ambiguous']} of {sens['n_designs']} designs had ambiguous mode "
+             f"identification (their indices are none); {md.get('n_mode_exchange', 0)} had a mode "
+             "exchange: the slow roots re-pair between two modes within a few mm/s and a named "
+             "real part jumps there; their indices are kept and follow the naming rule "
+             "(docs/modes.md).</p>"]
+    for fig, alt in (("eig", "eigenvalues of the reference bicycle"), ("variance", "variance shares"),
+                     ("correlation", "correlation circles")):
+        src = f"{FIGURE_DIR}/{fig}-{m}.png"
+        if (out / src).is_file():
+            parts.append(f"<figure><img src='{html.escape(src)}' alt='{alt}, {html.escape(m)}'></figure>")
+    head = "".join(f"<th>{html.escape(p)}</th>" for p in params)
+    parts.append(f"<table><tr><th>index</th>{head}<th>&Sigma;S1</th><th>&Sigma;S2</th>"
+                 f"<th>higher</th></tr>{''.join(_sobol_row(k, d, params) for k, d in md['indices'].items())}"
+                 "</table>")
+    notes = [f"{k}: {n}" for k, d in md["indices"].items() for n in d["notes"]]
+    if notes:
+        parts.append("<ul>" + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>")
+    crow = []
+    for k, d in cm.items():
+        cells = ("".join(f"<td>{d['pearson'][p]:+.3f}</td>" for p in params) if d["applicable"]
+                 else f"<td colspan='{len(params)}' class='na'>n/a: {html.escape(d['reason'])}</td>")
+        crow.append(f"<tr><th>{html.escape(k)}</th>{cells}<td>{d['n']}</td></tr>")
+    parts.append(f"<h3>Pearson correlation</h3><table><tr><th>index</th>{head}<th>n</th></tr>"
+                 f"{''.join(crow)}</table>")
+    return parts
+
+
+def _sobol_row(k: str, d: dict[str, Any], params: list[str]) -> str:
+    """The row of index ``k`` in a model's Sobol table: S1 and ST per parameter, the sums."""
+    if not d["applicable"]:
+        return (f"<tr><th>{html.escape(k)}</th><td colspan='{len(params) + 3}' class='na'>n/a: "
+                f"{html.escape(d['reason'])}</td></tr>")
+    s1 = "".join(f"<td>{d['S1'][p]:.3f} &plusmn; {d['S1_conf'][p]:.3f}<br><small>ST "
+                 f"{d['ST'][p]:.3f}</small></td>" for p in params)
+    flag = " <small>(partial)</small>" if d["partial"] else ""
+    return (f"<tr><th>{html.escape(k)}{flag}</th>{s1}<td>{d['sum_S1']:.3f}</td>"
+            f"<td>{d['sum_S2']:.3f}</td><td>{d['higher_order']:.3f} &plusmn; "
+            f"{d['higher_order_conf']:.3f}</td></tr>")
+
+
+def _page(study: str, body: str) -> str:
+    """The HTML page around ``body``."""
+    return f"""<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>pyvalidate study {html.escape(study)}</title>
 <style>body{{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em}}
 table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:3px 6px;text-align:right}}
 td.na{{text-align:left;color:#666}}img{{max-width:100%}}figure{{margin:1em 0}}</style></head><body>
-<h1>DOE study {html.escape(sens['study'])}</h1>
-{''.join(parts)}
+<h1>DOE study {html.escape(study)}</h1>
+{body}
 </body></html>
 """
-    path = out / "report.html"
-    write_text(path, page)
-    write_text(out / "summary.md", summary_markdown(sens, corr))
-    return path

@@ -140,46 +140,59 @@ def run_study(config: StudyConfig, out: str | Path, *, workers: int | str | None
     if stale not in ("error", "recompute"):
         raise InputError(f"stale = {stale!r}: must be 'error' or 'recompute'")
     out = Path(out)
-    chunk_dir = out / CHUNK_DIR
     check_study(config, out, resume, stale)
     t_start = t_backend = time.perf_counter()
     backend = make_backend(workers, scheduler, client)  # a bad scheduler fails here, before any file
     backend_startup = time.perf_counter() - t_backend
     try:
-        _prepare_folder(config, chunk_dir)
-        timings: dict[str, float] = {}
-
-        t = time.perf_counter()
-        X = saltelli_sample(config.parameters, config.base, config.seed)
-        timings["sampling"] = time.perf_counter() - t
-
-        t = time.perf_counter()
-        store = _Store.empty(config)
-        plan = _plan(config, chunk_dir, X, store, resume, stale)
-        timings["evaluation_startup"] = backend_startup  # before the sampling; not in "evaluation"
-        _evaluate(config, chunk_dir, backend, plan, store, progress, on_chunk)
-        timings["evaluation"] = time.perf_counter() - t
-        timings.update({f"evaluation_cpu[{m}]": s for m, s in store.compute_seconds.items()})
-
-        t = time.perf_counter()
-        models = store.model_results(config)
-        sensitivity = _sensitivity(config, X, models, backend, progress)
-        timings["sensitivity"] = time.perf_counter() - t
+        results = _compute(config, out, backend, backend_startup, resume, stale, progress, on_chunk)
     finally:
         backend.close()
+    _write_all(results, figures, t_start)
+    return results
+
+
+def _compute(config: StudyConfig, out: Path, backend: _Backend, backend_startup: float, resume: bool,
+             stale: str, progress: bool, on_chunk: Callable[[Chunk], None] | None) -> StudyResults:
+    """The stages that compute, on ``backend``: the folder, sampling, the plan of the chunks (on disk
+    and to compute), evaluation, sensitivity; each timed."""
+    chunk_dir = out / CHUNK_DIR
+    _prepare_folder(config, chunk_dir)
+    timings: dict[str, float] = {}
+
+    t = time.perf_counter()
+    X = saltelli_sample(config.parameters, config.base, config.seed)
+    timings["sampling"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    store = _Store.empty(config)
+    plan = _plan(config, chunk_dir, X, store, resume, stale)
+    timings["evaluation_startup"] = backend_startup  # before the sampling; not in "evaluation"
+    _evaluate(config, chunk_dir, backend, plan, store, progress, on_chunk)
+    timings["evaluation"] = time.perf_counter() - t
+    timings.update({f"evaluation_cpu[{m}]": s for m, s in store.compute_seconds.items()})
+
+    t = time.perf_counter()
+    models = store.model_results(config)
+    sensitivity = _sensitivity(config, X, models, backend, progress)
+    timings["sensitivity"] = time.perf_counter() - t
 
     description = {**backend.description, "worker_peak_rss_bytes": store.worker_rss,
                    "stale_chunks_recomputed": plan.replaced, "damaged_chunks_recomputed": plan.damaged}
-    results = StudyResults(config, out, X, models, sensitivity, timings, description,
-                           chunks_reused=plan.reused, chunks_computed=len(plan.tasks))
-    hint = f"every chunk is saved in {str(chunk_dir)!r}: make room and run again with --resume"
+    return StudyResults(config, out, X, models, sensitivity, timings, description,
+                        chunks_reused=plan.reused, chunks_computed=len(plan.tasks))
+
+
+def _write_all(results: StudyResults, figures: bool, t_start: float) -> None:
+    """:func:`write_outputs`; a failure says that every chunk is saved (a resumed run writes the same
+    tables)."""
+    hint = f"every chunk is saved in {str(results.out / CHUNK_DIR)!r}: make room and run again with --resume"
     try:
         write_outputs(results, figures=figures, t_start=t_start)
-    except OutputError as exc:  # the chunks are all saved: a resumed run writes the same tables
+    except OutputError as exc:
         raise OutputError(f"{exc}; {hint}") from None
     except OSError as exc:
-        raise output_error(Path(exc.filename) if exc.filename else out, exc, hint) from None
-    return results
+        raise output_error(Path(exc.filename) if exc.filename else results.out, exc, hint) from None
 
 
 def _prepare_folder(config: StudyConfig, chunk_dir: Path) -> None:
