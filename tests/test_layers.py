@@ -5,11 +5,15 @@ moved into a function to dodge a circle is still an import. ``LAYERS`` is the or
 module may import modules of its own layer or below, never above. A sub-package is one unit (its
 modules may import each other, without circles); the ``fmu`` wing imports only the leaves in
 ``FMU_MAY_IMPORT``.
+
+The same reading checks the sizes of the house rules: no module over :data:`MAX_MODULE_LINES` lines,
+no function over :data:`MAX_FUNCTION_LINES`, except the units named in :data:`SIZE_EXCEPTIONS`.
 """
 
 from __future__ import annotations
 
 import ast
+import functools
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "pyvalidate"
@@ -145,3 +149,61 @@ def test_pending_exceptions_are_still_needed() -> None:
         assert layer[b] > layer[a], f"{a} -> {b} goes down the layers: no exception needed"
         assert any(_unit(m) == a and any(_unit(t) == b for t in ts) for m, ts in graph.items()), \
             f"{a} -> {b} is no longer imported: remove it from PENDING"
+
+
+# --------------------------------------------------------------------- sizes
+
+#: The house rules' limits: lines of a module, lines of a function (``def`` to its last line, the
+#: docstring included; nested functions and methods count on their own).
+MAX_MODULE_LINES = 450
+MAX_FUNCTION_LINES = 60
+
+#: Units allowed over the limits, with the reason; a module named here may have functions of any
+#: length too. Keys: ``path`` (a module, relative to the package) or ``path::qualified.name``.
+SIZE_EXCEPTIONS: dict[str, str] = {
+    "models/_generated.py": "generated code (derivations/linear_bicycle.py writes it)",
+    "cli/crosscheck.py::add_commands": "argparse table (the cross-check commands' options)",
+    "charpoly.py::slow_modes": "closed-form math (Ferrari's solution of the quartic, written out)",
+    "cli/crosscheck.py::cmd_simulate": "being split on another branch",
+}
+
+
+@functools.cache
+def _oversized() -> dict[str, int]:
+    """Every module and function over the limits (exceptions included), with its length in lines
+    (read once; the tests only read it)."""
+    out: dict[str, int] = {}
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE).as_posix()
+        text = path.read_text(encoding="utf-8")
+        if len(text.splitlines()) > MAX_MODULE_LINES:
+            out[rel] = len(text.splitlines())
+
+        def visit(node: ast.AST, prefix: str, rel: str = rel) -> None:
+            for child in ast.iter_child_nodes(node):
+                if isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+                    name = f"{prefix}{child.name}"
+                    length = (child.end_lineno or child.lineno) - child.lineno + 1
+                    if not isinstance(child, ast.ClassDef) and length > MAX_FUNCTION_LINES:
+                        out[f"{rel}::{name}"] = length
+                    visit(child, f"{name}.")
+                else:
+                    visit(child, prefix)
+
+        visit(ast.parse(text), "")
+    return out
+
+
+def test_no_module_or_function_over_the_size_limits() -> None:
+    over = [f"{unit}: {n} lines" for unit, n in _oversized().items()
+            if unit not in SIZE_EXCEPTIONS and unit.split("::")[0] not in SIZE_EXCEPTIONS]
+    assert not over, (f"over the limits ({MAX_MODULE_LINES} lines a module, {MAX_FUNCTION_LINES} a "
+                      "function); split by concern or into named stages:\n" + "\n".join(over))
+
+
+def test_size_exceptions_are_still_needed() -> None:
+    """An exception is a unit still over its limit; one that fits is removed from SIZE_EXCEPTIONS."""
+    over = _oversized()
+    for unit, reason in SIZE_EXCEPTIONS.items():
+        assert reason, f"{unit}: give the reason of the exception"
+        assert unit in over, f"{unit} fits the limits now: remove it from SIZE_EXCEPTIONS"
