@@ -8,7 +8,9 @@ Proc. R. Soc. A 463, Table 2 / section 5.
 
 from __future__ import annotations
 
+import ast
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -24,7 +26,10 @@ from pyvalidate.design import DORIA2019_TABLE2, apply_design
 from pyvalidate.errors import FMUError, InputError
 from pyvalidate.fmu import MODELS, FMUModel, FMUSpec, build_fmus, default_source_dir, simulate
 from pyvalidate.fmu import build as build_module
+from pyvalidate.fmu.c_expression import to_c
+from pyvalidate.fmu.flat import tokenize
 from pyvalidate.fmu.lowering import lower
+from pyvalidate.fmu.manifest import TOOLCHAIN_SOURCES
 from pyvalidate.models import get_model
 from pyvalidate.parameters import ParameterSet
 
@@ -284,6 +289,24 @@ def test_manifest_rebuilds_only_the_changed_model(sources: Path, tmp_path: Path,
     assert forced[0].built
 
 
+def test_every_module_of_the_build_makes_the_fmus_stale() -> None:
+    """The modules build.py runs (within pyvalidate.fmu, read from their imports) are all in
+    TOOLCHAIN_SOURCES, so that editing one rebuilds the FMUs; manifest.py is the exception (its
+    BUILD_FORMAT is in the source hash)."""
+    here = Path(build_module.__file__).parent
+    todo, reached = ["build.py"], set()
+    while todo:
+        name = todo.pop()
+        if name in reached:
+            continue
+        reached.add(name)
+        for node in ast.walk(ast.parse((here / name).read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 1 and node.module:
+                todo.append(f"{node.module}.py")
+    assert sorted(reached - {"manifest.py"} - set(TOOLCHAIN_SOURCES)) == []
+    assert {"flat.py", "lowering.py", "c_expression.py"} <= reached
+
+
 def test_unknown_model_id_is_an_input_error(tmp_path: Path) -> None:
     with pytest.raises(InputError, match=r"'bogus'.*choose one of wcbm"):
         build_fmus(tmp_path, ["bogus"])
@@ -387,6 +410,32 @@ end T;""", "T")
 def test_lowering_names_what_it_cannot_handle(source: str, message: str) -> None:
     with pytest.raises(FMUError, match=message):
         lower(_flat(source, "T"), "T")
+
+
+_LOOKUP = {"a": "p[0]", "b": "p[1]", "x.y": "p[2]"}
+
+
+@pytest.mark.parametrize(("modelica", "c"), [
+    ("a/b", "(p[0] / p[1])"),
+    ("-a + 2*sin(b)^2", "(-p[0] + (2.0 * pow(sin(p[1]), 2.0)))"),
+    ("atan2(a, b) - abs(a)*max(b, 1e-3)", "(atan2(p[0], p[1]) - (fabs(p[0]) * fmax(p[1], 1e-3)))"),
+    ("(a - b)*(a + b)/2", "((((p[0] - p[1])) * ((p[0] + p[1]))) / 2.0)"),
+    ("a^(-2)", "pow(p[0], ((-2.0)))"),
+    ("'x.y' - a", "(p[2] - p[0])"),
+])
+def test_derived_parameter_bindings_become_c(modelica: str, c: str) -> None:
+    """Every operation parenthesized, integers as doubles, ^ as pow, abs/min/max as fabs/fmin/fmax."""
+    assert to_c(tokenize(modelica), _LOOKUP, "the binding of t") == c
+
+
+@pytest.mark.parametrize(("modelica", "message"), [
+    ("f(a)", "function f()"), ("a +", "unexpected end"), ("(a b", "missing ')'"),
+    ("a b", "unexpected 'b'"), ("zz", "unknown name zz"), ("*a", "unexpected '*'"),
+])
+def test_c_translation_names_what_it_cannot_translate(modelica: str, message: str) -> None:
+    expected = f"lowering: cannot translate the binding of t to C: {message}"
+    with pytest.raises(FMUError, match=re.escape(expected)):
+        to_c(tokenize(modelica), _LOOKUP, "the binding of t")
 
 
 # --------------------------------------------------------------- model limits
