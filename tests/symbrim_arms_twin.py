@@ -1,33 +1,22 @@
-"""An independent twin of the rider-arm linkage, built with symbrim (no-slip, rigid fork).
+"""The symbrim twin of the rider-arm linkage, evaluated (no-slip, rigid fork): mapping and linearisation.
 
-The bicycle is symbrim's Whipple bicycle (Moore's convention: ``WhippleBicycleMoore``
-with ``RigidRearFrameMoore``, ``RigidFrontFrameMoore``, ``KnifeEdgeWheel``,
-``FlatGround``, ``NonHolonomicTire``), the rider a massless pelvis and torso welded
-to the rear frame (``FixedSeat``, ``FixedSacrum``; they only carry the shoulder
-points), arms ``PinElbowStickLeftArm``/``PinElbowStickRightArm`` with
-``SphericalLeftShoulder``/``SphericalRightShoulder`` and the hands held on the
-handlebar by ``HolonomicHandGrips``.  The rear frame carries the hands-on rear
-body B (frame and rider without arms).  The swivel freedom of each arm (rotation
-about the shoulder-grip line) is removed by one extra holonomic constraint, Moore's
-rule that the elbow axis (``upper_arm.y``, the pin axis) stays horizontal in the
-rear frame: ``upper_arm.y . e = 0`` with ``e`` the rear-frame-fixed direction that
-is vertical in the nominal configuration.
+The twin's equations are symbrim's, generated once into ``tests/_generated_symbrim_arms.py`` by
+``derivations/symbrim_arms.py`` (from symbrim alone; that script's docstring says what is built): the
+unconstrained Kane equations ``F(q, u, u') = Fr + Fr*`` over all speeds (``u = q'``), the holonomic
+constraints ``g(q)`` (front contact, hands, Moore's horizontal elbow axes) and the constraint
+Jacobian ``A(q)`` (holonomic rows, then the rolling constraints), for the bicycle with the arms and
+for the bare Whipple bicycle, with the parameters named by role.
 
-Linearisation (independent of ``derivations/linear_bicycle.py``): symbrim's
-System gives the bodies, the kinematic differential equations ``u = q'``, the
-holonomic constraints (front contact, hands) and the nonholonomic ones (rolling).
-Kane's equations are formed *without* the constraints (``F = Fr + Fr*``, all 16
-speeds), and the constrained system ``F(q, u, u') + A(q)^T lambda = 0``,
-``g(q) = 0``, ``A(q) u = 0`` is linearised about the steady motion: the operating
-configuration is solved by Newton from the holonomic constraints, the steady
-multipliers ``lambda0`` from ``A0^T lambda0 = -F0`` (least squares, the residual
-checked), the Jacobians by complex-step differentiation of the lambdified
-functions (exact to rounding), and the result is projected on the admissible
-speeds ``U`` (``A0 U = 0``): ``U^T (dF + dA^T lambda0) = 0``.  Parameters are
-numbers before lambdification.
+This module maps pyvalidate's parameters (Meijaard names; :func:`role_values`) onto those roles and
+linearises, independently of ``derivations/linear_bicycle.py``: the constrained system
+``F(q, u, u') + A(q)^T lambda = 0``, ``g(q) = 0``, ``A(q) u = 0`` about the steady motion: the
+operating configuration is solved by Newton from the holonomic constraints, the steady multipliers
+``lambda0`` from ``A0^T lambda0 = -F0`` (least squares, the residual checked), the Jacobians by
+complex-step differentiation of the generated functions (exact to rounding), and the result is
+projected on the admissible speeds ``U`` (``A0 U = 0``): ``U^T (dF + dA^T lambda0) = 0``.
 
-Used by ``tests/test_symbrim_arms.py``; ``python tests/symbrim_arms_twin.py [arms]``
-prints the eigenvalues.
+Used by ``tests/test_symbrim_arms.py``; ``python -m tests.symbrim_arms_twin [arms]`` prints the
+eigenvalues.
 """
 
 from __future__ import annotations
@@ -35,8 +24,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import sympy as sp
-import sympy.physics.mechanics as me
+
+from . import _generated_symbrim_arms as generated
 
 
 def _moore_components(lam: float, dx: float, dz: float) -> tuple[float, float]:
@@ -54,115 +43,73 @@ def _rotated_inertia(lam: float, ixx: float, iyy: float, izz: float, ixz: float)
     return J[0, 0], J[1, 1], J[2, 2], J[0, 2]
 
 
-def build(arms: bool = True):
-    """The symbrim BicycleRider (arms) or WhippleBicycle (no arms), defined up to its constraints."""
-    import symbrim as sb
-
-    bike = sb.WhippleBicycle("bicycle")
-    bike.ground = sb.FlatGround("ground")
-    bike.rear_frame = sb.RigidRearFrame("rear_frame")
-    bike.front_frame = sb.RigidFrontFrame("front_frame")
-    bike.rear_wheel = sb.KnifeEdgeWheel("rear_wheel")
-    bike.front_wheel = sb.KnifeEdgeWheel("front_wheel")
-    bike.rear_tire = sb.NonHolonomicTire("rear_tire")
-    bike.front_tire = sb.NonHolonomicTire("front_tire")
-    if not arms:
-        model = bike
-    else:
-        rider = sb.Rider("rider")
-        rider.pelvis = sb.PlanarPelvis("pelvis")
-        rider.torso = sb.PlanarTorso("torso")
-        rider.sacrum = sb.FixedSacrum("sacrum")
-        rider.left_arm = sb.PinElbowStickLeftArm("left_arm")
-        rider.right_arm = sb.PinElbowStickRightArm("right_arm")
-        rider.left_shoulder = sb.SphericalLeftShoulder("left_shoulder")
-        rider.right_shoulder = sb.SphericalRightShoulder("right_shoulder")
-        model = sb.BicycleRider("bicycle_rider")
-        model.bicycle = bike
-        model.rider = rider
-        model.seat = sb.FixedSeat("seat")
-        model.hand_grips = sb.HolonomicHandGrips("hand_grips")
-    model.define_connections()
-    model.define_objects()
-    model.define_kinematics()
-    model.define_loads()
-    model.define_constraints()
-    return model, bike
+def _body(name: str, mass: float, ixx: float, iyy: float, izz: float, izx: float = 0.0) -> dict[str, float]:
+    """Roles of a body: mass and central inertia (components in the body's own frame)."""
+    return {f"{name}.mass": mass, f"{name}.Ixx": ixx, f"{name}.Iyy": iyy, f"{name}.Izz": izz,
+            f"{name}.Ixz": izx, f"{name}.Ixy": 0.0, f"{name}.Iyz": 0.0}
 
 
-def _inertia_values(body, ixx, iyy, izz, izx=0.0):
-    """{symbol: value} of a symbrim body's mass-free central inertia (components in its own frame)."""
-    mat = body.central_inertia.to_matrix(body.frame)
-    vals = {}
-    target = np.array([[ixx, 0.0, izx], [0.0, iyy, 0.0], [izx, 0.0, izz]])
-    for i in range(3):
-        for j in range(3):
-            e = mat[i, j]
-            if e.is_Symbol:
-                vals[e] = float(target[i, j])
-            elif e != 0:
-                raise ValueError(f"unexpected inertia entry {e} of {body.name}")
-    return vals
+def role_values(p: dict, arms: bool = True) -> dict[str, float]:
+    """The twin's parameter roles from a pyvalidate parameter mapping ``p`` (Meijaard names).
 
-
-def parameter_map(model, bike, p: dict, arms: bool = True) -> dict:
-    """symbrim symbols -> values from a pyvalidate parameter mapping ``p`` (Meijaard names).
-
-    ``p`` holds the rear body B as it should be (for the hands-on model: the
-    hands-on B of ``pyvalidate.models.full.hands_on_arrays``).
+    ``p`` holds the rear body B as it should be (for the hands-on model: the hands-on B of
+    ``pyvalidate.models.full.hands_on_arrays``); ``arm_scale`` (default 1) scales the arm segments.
     """
-    lam, rR, rF, w, c = (float(p[k]) for k in ("lam", "rR", "rF", "w", "c"))
-    rf, ff = bike.rear_frame, bike.front_frame
-    out = {}
+    f = {k: float(val) for k, val in p.items()}
+    lam, rR, rF, w, c = (f[k] for k in ("lam", "rR", "rF", "w", "c"))
     # --- geometry (Moore's parametrisation; vectors from the rear wheel centre, Moore axes) ---
     d1, _ = _moore_components(lam, w + c, rR)                     # the steer axis passes (w + c, 0)
     Xf, Zf = _moore_components(lam, w, rR - rF)                    # front wheel centre
-    l1, l2 = _moore_components(lam, float(p["xB"]), float(p["zB"]) + rR)
-    l3, l4 = _moore_components(lam, float(p["xH"]) - w, float(p["zH"]) + rF)
-    out.update({rf.symbols["d1"]: d1, rf.symbols["l1"]: l1, rf.symbols["l2"]: l2,
-                ff.symbols["d3"]: Xf - d1, ff.symbols["d2"]: Zf, ff.symbols["l3"]: l3, ff.symbols["l4"]: l4,
-                bike.rear_wheel.radius: rR, bike.front_wheel.radius: rF,
-                rf.symbols["l_bbx"]: 0.0, rf.symbols["l_bbz"]: 0.0})
-    # --- masses and inertias ---
-    out[rf.body.mass] = float(p["mB"])
-    out.update(_inertia_values(rf.body, *_rotated_inertia(lam, *(float(p[k]) for k in
-                                                               ("IBxx", "IByy", "IBzz", "IBxz")))))
-    out[ff.body.mass] = float(p["mH"])
-    out.update(_inertia_values(ff.body, *_rotated_inertia(lam, *(float(p[k]) for k in
-                                                               ("IHxx", "IHyy", "IHzz", "IHxz")))))
-    out[bike.rear_wheel.body.mass] = float(p["mR"])
-    out.update(_inertia_values(bike.rear_wheel.body, float(p["IRxx"]), float(p["IRyy"]), float(p["IRxx"])))
-    out[bike.front_wheel.body.mass] = float(p["mF"])
-    out.update(_inertia_values(bike.front_wheel.body, float(p["IFxx"]), float(p["IFyy"]), float(p["IFxx"])))
+    l1, l2 = _moore_components(lam, f["xB"], f["zB"] + rR)
+    l3, l4 = _moore_components(lam, f["xH"] - w, f["zH"] + rF)
     # grips (right grip at +d7 along the front frame's y), relative to the steer hub point, Moore axes
-    Xg, Zg = _moore_components(lam, w + float(p["dx_G"]), float(p["z_G"]) + rR)
-    out.update({ff.symbols["d6"]: Xg - d1, ff.symbols["d7"]: float(p["y_G"]), ff.symbols["d8"]: Zg})
+    Xg, Zg = _moore_components(lam, w + f["dx_G"], f["z_G"] + rR)
+    out = {"rear_frame.d1": d1, "rear_frame.l1": l1, "rear_frame.l2": l2, "front_frame.d3": Xf - d1,
+           "front_frame.d2": Zf, "front_frame.l3": l3, "front_frame.l4": l4, "rear_wheel.radius": rR,
+           "front_wheel.radius": rF, "rear_frame.l_bbx": 0.0, "rear_frame.l_bbz": 0.0,
+           "front_frame.d6": Xg - d1, "front_frame.d7": f["y_G"], "front_frame.d8": Zg,
+           "g": f["g"], "lam": lam}
+    # --- masses and inertias ---
+    out |= _body("rear_frame", f["mB"], *_rotated_inertia(lam, f["IBxx"], f["IByy"], f["IBzz"], f["IBxz"]))
+    out |= _body("front_frame", f["mH"], *_rotated_inertia(lam, f["IHxx"], f["IHyy"], f["IHzz"], f["IHxz"]))
+    out |= _body("rear_wheel", f["mR"], f["IRxx"], f["IRyy"], f["IRxx"])
+    out |= _body("front_wheel", f["mF"], f["IFxx"], f["IFyy"], f["IFxx"])
     if not arms:
         return out
-    rider = model.rider
     # shoulders: the saddle point is the shoulders' mid point; pelvis and torso massless at it
-    Xs, Zs = _moore_components(lam, float(p["x_S"]), float(p["z_S"]) + rR)
-    out.update({rf.symbols["d4"]: Xs, rf.symbols["d5"]: Zs,
-                model.seat.symbols["yaw"]: 0.0, model.seat.symbols["pitch"]: 0.0,
-                model.seat.symbols["roll"]: 0.0,
-                rider.pelvis.symbols["hip_width"]: 0.0, rider.pelvis.symbols["com_height"]: 0.0,
-                rider.sacrum.symbols["d_p_t"]: 0.0,
-                rider.torso.symbols["shoulder_width"]: 2.0 * float(p["y_S"]),
-                rider.torso.symbols["shoulder_height"]: 0.0})
-    for part in (rider.pelvis, rider.torso):
-        out[part.body.mass] = 0.0
-        out.update(_inertia_values(part.body, 0.0, 0.0, 0.0))
-    scale = float(p.get("arm_scale", 1.0))
-    for arm in (rider.left_arm, rider.right_arm):
-        out.update({arm.symbols["l_upper_arm"]: scale * float(p["l_ua"]),
-                    arm.symbols["l_upper_arm_com"]: scale * float(p["d_ua"]),
-                    arm.symbols["l_forearm"]: scale * float(p["l_fa"]),
-                    arm.symbols["l_forearm_com"]: scale * float(p["d_fa"])})
-        out[arm.upper_arm.mass] = float(p["m_ua"])
-        out.update(_inertia_values(arm.upper_arm, *(float(p[k]) for k in ("I_ua_tr", "I_ua_tr", "I_ua_ax"))))
-        out[arm.forearm.mass] = float(p["m_fa"])
-        out.update(_inertia_values(arm.forearm, *(float(p[k]) for k in ("I_fa_tr", "I_fa_tr", "I_fa_ax"))))
+    Xs, Zs = _moore_components(lam, f["x_S"], f["z_S"] + rR)
+    out |= {"rear_frame.d4": Xs, "rear_frame.d5": Zs, "seat.yaw": 0.0, "seat.pitch": 0.0, "seat.roll": 0.0,
+            "pelvis.hip_width": 0.0, "pelvis.com_height": 0.0, "sacrum.d_p_t": 0.0,
+            "torso.shoulder_width": 2.0 * f["y_S"], "torso.shoulder_height": 0.0,
+            "k_arm": f.get("k_arm", 0.0), "c_arm": f.get("c_arm", 0.0)}
+    out |= _body("pelvis", 0.0, 0.0, 0.0, 0.0) | _body("torso", 0.0, 0.0, 0.0, 0.0)
+    scale = f.get("arm_scale", 1.0)
+    for side in ("left", "right"):
+        out |= {f"{side}_arm.l_upper_arm": scale * f["l_ua"],
+                f"{side}_arm.l_upper_arm_com": scale * f["d_ua"],
+                f"{side}_arm.l_forearm": scale * f["l_fa"],
+                f"{side}_arm.l_forearm_com": scale * f["d_fa"]}
+        out |= _body(f"{side}_upper_arm", f["m_ua"], f["I_ua_tr"], f["I_ua_tr"], f["I_ua_ax"])
+        out |= _body(f"{side}_forearm", f["m_fa"], f["I_fa_tr"], f["I_fa_tr"], f["I_fa_ax"])
     return out
+
+
+def parameter_vector(spec: dict, values: dict[str, float]) -> np.ndarray:
+    """The generated functions' ``p`` from role values; every role the twin has must be given, a role it
+    lacks only with value 0 (e.g. a product of inertia symbrim does not carry), shared roles agree."""
+    roles, unused = spec["roles"], set(spec["unused_roles"])
+    missing = sorted((set(roles) | unused) - set(values))
+    if missing:
+        raise ValueError(f"no value for the symbrim roles {missing}")
+    lost = sorted(k for k, val in values.items() if k not in roles and k not in unused and val != 0.0)
+    if lost:
+        raise ValueError(f"the symbrim twin has no parameter for the nonzero roles {lost}")
+    pv = np.full(1 + max(roles.values()), np.nan)
+    for role, i in roles.items():
+        if not np.isnan(pv[i]) and pv[i] != values[role]:
+            raise ValueError(f"roles sharing a symbrim symbol differ: {role} = {values[role]}, {pv[i]}")
+        pv[i] = values[role]
+    return pv
 
 
 def _complex_jacobian(f, x0: np.ndarray, h: float = 1e-30) -> np.ndarray:
@@ -177,109 +124,31 @@ def _complex_jacobian(f, x0: np.ndarray, h: float = 1e-30) -> np.ndarray:
 
 
 class SymbrimTwin:
-    """The symbrim model, its unconstrained Kane equations and constraints as numeric functions.
+    """The generated symbrim model (``arms=False``: the bare Whipple bicycle) as numeric functions.
 
-    Built once (symbolic parameters, about 30 s with the arms); :meth:`linearise`
-    then evaluates any parameter set.  ``arms=False`` builds the bare Whipple
-    bicycle.  ``swivel="rear"`` adds Moore's constraint per arm (the elbow axis
-    horizontal in the rear frame); ``swivel="none"`` leaves the swivel free
-    (the linearisation is then singular; diagnostics only).
+    ``functions``: the ``TWINS`` entry to use (default: the committed ``tests/_generated_symbrim_arms.py``;
+    another generation, e.g. ``derivations/symbrim_arms.py``'s swivel variant, can be passed).
     """
 
-    def __init__(self, arms: bool = True, swivel: str = "rear"):
-        import time
-
-        t0 = time.time()
-        model, bike = build(arms)
-        system = model.to_system()
-        self.model, self.bike, self.arms = model, bike, arms
-        self.g = sp.Symbol("g_twin")
-        self.lam = sp.Symbol("lam_twin")
-        frame = system.frame
-        q, u = list(system.q), list(system.u)
-        t = me.dynamicsymbols._t
-        for kde, qi, ui in zip(system.kdes, q, u, strict=True):
-            if sp.expand(kde - (ui - qi.diff(t))) != 0:
-                raise ValueError(f"kinematic equation not u = q': {kde}")
-        qd_to_u = {qi.diff(t): ui for qi, ui in zip(q, u, strict=True)}
-        # pelvis and torso only carry the shoulder points: massless, left out of Kane's equations
-        massless = {model.rider.pelvis.body, model.rider.torso.body} if arms else set()
-        bodies = [b for b in system.bodies if b not in massless and b.mass != 0]
-        loads = [me.Force(b.masscenter, b.mass * self.g * bike.ground.frame.z) for b in bodies]
-        # lumped passive arm impedance: steer torque -k_arm delta - c_arm delta' between front and rear frame
-        self.k_arm, self.c_arm = sp.symbols("k_arm_twin c_arm_twin")
-        if arms:
-            axis = bike.rear_frame.steer_hub.axis
-            torque = (-self.k_arm * bike.q[6] - self.c_arm * bike.u[6]) * axis
-            loads += [me.Torque(bike.front_frame.body.frame, torque),
-                      me.Torque(bike.rear_frame.body.frame, -torque)]
-        kane = me.KanesMethod(frame, q_ind=q, u_ind=u, kd_eqs=list(system.kdes), bodies=bodies,
-                              forcelist=loads)
-        fr, frstar = kane.kanes_equations()
-        hol = list(system.holonomic_constraints)
-        if arms and swivel in ("rear", "roll"):
-            rfb = bike.rear_frame.body
-            # "rear": the rear-frame-fixed direction that is vertical at the nominal pitch lam (Moore's rule
-            # as our derivation reads it); "roll": the roll frame's z axis (pitch excluded), a variant
-            pitch = self.lam if swivel == "rear" else bike.q[4]
-            e_vert = sp.cos(pitch) * rfb.z - sp.sin(pitch) * rfb.x
-            for arm in (model.rider.left_arm, model.rider.right_arm):
-                hol.append(arm.upper_arm.y.dot(e_vert))
-        elif swivel not in ("rear", "roll", "none"):
-            raise ValueError(f"swivel: {swivel!r}; allowed 'rear', 'roll' or 'none'")
-        nonhol = [sp.sympify(c).xreplace(qd_to_u) for c in system.nonholonomic_constraints]
-        qs = sp.symbols(f"q0:{len(q)}")
-        us = sp.symbols(f"u0:{len(u)}")
-        uds = sp.symbols(f"ud0:{len(u)}")
-        plain = ({ui.diff(t): x for ui, x in zip(u, uds, strict=True)} | dict(zip(u, us, strict=True))
-                 | dict(zip(q, qs, strict=True)))
-        F = (fr + frstar).xreplace(plain)
-        H = sp.Matrix(hol).xreplace(plain)
-        NH = sp.Matrix(nonhol).xreplace(plain)
-        if any(isinstance(a, sp.Derivative) or a.has(t) for a in (F.free_symbols | F.atoms(sp.Function))):
-            raise ValueError("time derivatives left in the equations")
-        Gq = H.jacobian(qs)
-        Bu = NH.jacobian(us)
-        if (NH - Bu * sp.Matrix(us)).applyfunc(sp.expand) != sp.zeros(len(NH), 1):
-            raise ValueError("nonholonomic constraints not linear homogeneous in u")
-        Amat = Gq.col_join(Bu)
-        used = F.free_symbols | Amat.free_symbols | H.free_symbols
-        self.params = sorted(used - set(qs) - set(us) - set(uds), key=str)
-        args = (qs, us, uds, self.params)
-        self._F = sp.lambdify(args, list(F), cse=True)
-        self._H = sp.lambdify((qs, self.params), list(H), cse=True)
-        self._A = sp.lambdify((qs, self.params), Amat, cse=True)
-        # elbow points (benchmark axes = ground axes at yaw = roll = 0, from the rear contact point)
-        self._elbow = None
-        if arms:
-            cp = bike.rear_tire.contact_point
-            elbows = [arm.system.joints[0].parent_point.pos_from(cp).to_matrix(bike.ground.frame).T
-                      for arm in (model.rider.left_arm, model.rider.right_arm)]
-            self._elbow = sp.lambdify((qs, self.params), sp.Matrix.vstack(*elbows).xreplace(plain), cse=True)
-        self.n = len(q)
-        self.names = [str(qi).replace("(t)", "") for qi in q]
-        self.n_hol = len(hol)
-        self.build_seconds = time.time() - t0
+    def __init__(self, arms: bool = True, functions: dict | None = None):
+        self.spec = functions or generated.TWINS["arms" if arms else "bare"]
+        self.arms = arms
+        self._F, self._H, self._A, self._elbow = (self.spec[k] for k in ("F", "H", "A", "elbows"))
+        self.names = list(self.spec["coordinates"])
+        self.n = len(self.names)
+        self.n_hol = self.spec["n_hol"]
 
     def index(self, name: str) -> int:
         return self.names.index(name)
 
     def linearise(self, p: dict, start: Linearisation | None = None, steps: int = 20) -> Linearisation:
-        """The twin at the pyvalidate parameters ``p`` (rear body as it should be; :func:`parameter_map`).
+        """The twin at the pyvalidate parameters ``p`` (rear body as it should be; :func:`role_values`).
 
         ``start``: a solved linearisation (e.g. the reference bicycle) from which the
         operating configuration is continued to ``p`` in ``steps`` parameter steps,
         so that the arms stay on the same branch (elbow below the shoulder-grip line).
         """
-        vals = parameter_map(self.model, self.bike, p, self.arms)
-        vals[self.g] = float(p["g"])
-        vals[self.lam] = float(p["lam"])
-        vals[self.k_arm] = float(p.get("k_arm", 0.0))
-        vals[self.c_arm] = float(p.get("c_arm", 0.0))
-        missing = [str(s) for s in self.params if s not in vals]
-        if missing:
-            raise ValueError(f"no value for the symbrim symbols {missing}")
-        pv = np.array([vals[s] for s in self.params], dtype=float)
+        pv = parameter_vector(self.spec, role_values(p, self.arms))
         if start is None:
             return Linearisation(self, pv, p)
         q = start.q0
@@ -414,7 +283,6 @@ class Linearisation:
 if __name__ == "__main__":
     import sys
 
-    sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
     from pyvalidate.models.full import hands_on_arrays
     from pyvalidate.parameters import ParameterSet
 
@@ -423,9 +291,8 @@ if __name__ == "__main__":
     if arms:
         q, _ = hands_on_arrays(ParameterSet.benchmark())
         p = {k: float(np.asarray(val)) for k, val in q.items()}
-    twin = SymbrimTwin(arms=arms)
-    lin = twin.linearise(p)
-    print(f"built in {twin.build_seconds:.1f} s; q0 =", dict(zip(twin.names, lin.q0.round(6), strict=True)))
+    lin = SymbrimTwin(arms=arms).linearise(p)
+    print("q0 =", dict(zip(lin.twin.names, lin.q0.round(6), strict=True)))
     if arms:
         print("elbows", lin.elbows().round(4).tolist())
     for v in (1.0, 3.0, 5.0, 7.0, 10.0):

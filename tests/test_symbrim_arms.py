@@ -4,14 +4,18 @@ The no-slip, rigid-fork bicycle with the hands-on arms is built twice:
 
 * ``derivations/linear_bicycle.py``, model ``wcbm-hands-on`` (the closed-form arm
   kinematics of ``arm_kinematics()`` carried by the rear frame, Kane's method
-  linearised by Taylor expansion; evaluated here directly from sympy, not from
-  ``pyvalidate/models/_generated.py``);
+  linearised by Taylor expansion; not in the engine: printed by that script's code
+  generator into ``tests/_generated_wcbm_hands_on.py``);
 * symbrim (``tests/symbrim_arms_twin.py``): Whipple bicycle, spherical shoulders,
   pin elbows, holonomic hand grips, Moore's horizontal-elbow-axis constraint,
-  unconstrained Kane equations plus multipliers, linearised numerically-exactly
+  unconstrained Kane equations (generated from symbrim alone into
+  ``tests/_generated_symbrim_arms.py``) plus multipliers, linearised numerically-exactly
   (complex step) and projected on the admissible motions.
 
-They share only the parameter values.  ``TOL_EIG``: the two derivations are exact
+They share only the parameter values.  Both generated files come from
+``derivations/symbrim_arms.py`` (``.venv/bin/python derivations/symbrim_arms.py``, about
+2 min); the first tests fail when a generating script or the pinned symbrim changed
+without regenerating.  ``TOL_EIG``: the two derivations are exact
 up to rounding, so their eigenvalues must agree to far better than 1e-8 relative
 (measured: 6e-16 to 4e-13).  docs/models.md, ``full-hands-on``, "Independent check of
 the arm linkage (symbrim)".
@@ -20,20 +24,21 @@ the arm linkage (symbrim)".
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
+import hashlib
+import importlib.metadata
 import pathlib
+import tomllib
 
 import numpy as np
 import pytest
 
-sp = pytest.importorskip("sympy")
-pytest.importorskip("symbrim")
+from pyvalidate.models import wcbm
+from pyvalidate.models.full import hands_on_arrays
+from pyvalidate.parameters import ParameterSet
 
-from pyvalidate.models import wcbm  # noqa: E402
-from pyvalidate.models.full import hands_on_arrays  # noqa: E402
-from pyvalidate.parameters import ParameterSet  # noqa: E402
-
-from . import symbrim_arms_twin as twin_mod  # noqa: E402
+from . import _generated_symbrim_arms as generated_twin
+from . import _generated_wcbm_hands_on as generated_derivation
+from . import symbrim_arms_twin as twin_mod
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
@@ -43,38 +48,28 @@ TOL_EIG = 1e-8
 TOL_ELBOW = 2e-4
 SPEEDS = (1.0, 3.0, 5.0, 7.0, 10.0)
 ARM_MASS_FIELDS = ("m_ua", "m_fa", "I_ua_ax", "I_ua_tr", "I_fa_ax", "I_fa_tr")
+GENERATOR = ROOT / "derivations" / "symbrim_arms.py"
+REGENERATE = "regenerate with: .venv/bin/python derivations/symbrim_arms.py"
 
-pytestmark = pytest.mark.slow
+
+def _sha256(path: pathlib.Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def _load_derivation():
-    spec = importlib.util.spec_from_file_location("linear_bicycle_symbrim_check",
-                                                  ROOT / "derivations" / "linear_bicycle.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def _pinned(name: str) -> str:
+    """The version ``name==X`` pinned in pyproject.toml's ``test`` extra."""
+    extra = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]["test"]
+    (pin,) = [d for d in extra if d.split("==")[0].strip() == name]
+    return pin.split("==")[1].strip()
 
 
 class Derivation:
     """``wcbm-hands-on`` of our derivation, with the arm segments from ``arm_kinematics()``."""
 
-    def __init__(self):
-        lb = _load_derivation()
-        res = lb.derive("wcbm-hands-on", verbose=False)
-        mats = [res["E"], *res["A"]]
-        self.syms = sorted(set().union(*(m.free_symbols for m in mats)), key=str)
-        self._mats = sp.lambdify([self.syms], mats, cse=True)
-        arm = lb.arm_kinematics()
-        self.arm_names = list(arm)
-        arm_syms = sorted(set().union(*(e.free_symbols for e in arm.values())), key=str)
-        self._arm_syms = arm_syms
-        self._arm = sp.lambdify([arm_syms], [arm[k] for k in self.arm_names], cse=True)
-
     def matrices(self, q: dict):
         p = dict(q)
-        p.update(zip(self.arm_names, (float(x) for x in self._arm([p[str(s)] for s in self._arm_syms])),
-                     strict=True))
-        E, A0, A1, A2 = (np.array(m, dtype=float) for m in self._mats([p[str(s)] for s in self.syms]))
+        p.update({k: float(val) for k, val in generated_derivation.arm_right(p).items()})
+        E, (A0, A1, A2), _Bf = generated_derivation.wcbm_hands_on(p, ())
         return E, A0, A1, A2
 
     def eigenvalues(self, q: dict, speeds) -> list[np.ndarray]:
@@ -122,6 +117,33 @@ def _rel_diff(a, b) -> float:
 VARIED = {"w": 1.12, "c": 0.1, "lam": 0.33, "rR": 0.32, "rF": 0.34, "xB": 0.35, "zB": -0.95, "xH": 0.95,
           "zH": -0.72, "mH": 4.5, "IBxz": 2.0, "x_S": 0.27, "z_S": -1.45, "dx_G": -0.40, "y_G": 0.28,
           "z_G": -0.99, "m_ua": 2.3, "I_fa_tr": 0.025, "k_arm": 15.0, "c_arm": 1.5}
+
+
+def test_generated_twin_is_from_the_committed_script_and_the_pinned_symbrim():
+    assert generated_twin.GENERATOR_SHA256 == _sha256(GENERATOR), REGENERATE
+    assert generated_twin.SYMBRIM_VERSION == _pinned("symbrim"), REGENERATE
+    try:
+        installed = importlib.metadata.version("symbrim")
+    except importlib.metadata.PackageNotFoundError:
+        installed = generated_twin.SYMBRIM_VERSION      # not needed to run the check, only to regenerate
+    assert installed == generated_twin.SYMBRIM_VERSION, REGENERATE
+
+
+def test_generated_derivation_is_from_the_committed_derivation():
+    assert generated_derivation.GENERATOR_SHA256 == _sha256(GENERATOR), REGENERATE
+    assert generated_derivation.DERIVATION_SHA256 == _sha256(ROOT / "derivations" / "linear_bicycle.py"), (
+        REGENERATE)
+    assert generated_derivation.MODELS == ("wcbm-hands-on",)
+
+
+def test_twin_mapping_covers_every_symbrim_parameter():
+    """Every symbrim parameter of both twins gets a value; a value symbrim has no parameter for is 0."""
+    for arms in (True, False):
+        spec = generated_twin.TWINS["arms" if arms else "bare"]
+        pv = twin_mod.parameter_vector(spec, twin_mod.role_values(ParameterSet.benchmark().as_dict(), arms))
+        assert np.all(np.isfinite(pv))
+    with pytest.raises(ValueError, match="no value"):
+        twin_mod.parameter_vector(spec, {})
 
 
 @pytest.fixture(scope="module")
