@@ -208,6 +208,7 @@ def default_wcbm(fmus: dict[str, Path]) -> cc.ModelCrosscheck:
 
 
 @pytest.mark.fmu
+@pytest.mark.xdist_group("default-wcbm")  # one worker computes the fixture
 def test_wcbm_fmu_passes_the_default_crosscheck(default_wcbm: cc.ModelCrosscheck) -> None:
     r = default_wcbm
     assert r.errors == []
@@ -224,6 +225,7 @@ def test_wcbm_fmu_passes_the_default_crosscheck(default_wcbm: cc.ModelCrosscheck
 
 
 @pytest.mark.fmu
+@pytest.mark.xdist_group("default-wcbm")  # one worker computes the fixture
 def test_fmu_eigenvalues_in_the_crosscheck_are_the_published_ones(default_wcbm: cc.ModelCrosscheck) -> None:
     s = int(np.flatnonzero(np.isclose(default_wcbm.speeds, 5.0))[0])
     got = np.sort_complex(default_wcbm.fmu_eigenvalues[0, s])

@@ -8,6 +8,10 @@ import pytest
 
 from pyvalidate.cli import main
 
+#: the tour's commands run in order in one folder (later ones use what earlier ones wrote): under
+#: pytest-xdist (``--dist loadgroup``, pyproject.toml) they all go to one worker
+pytestmark = pytest.mark.xdist_group("readme-tour")
+
 ROOT = Path(__file__).parent.parent
 README = (ROOT / "README.md").read_text()
 TOUR = [line[2:].split("  #")[0].strip() for line in README.splitlines() if line.startswith("$ pyvalidate ")]

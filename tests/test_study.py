@@ -471,7 +471,7 @@ def test_resume_after_kill_9_of_a_process_pool_run(reference_run, tmp_path):
 def test_dask_local_cluster_gives_the_same_results(small_config, reference_run, tmp_path):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+                                  dashboard_address=":0") as cluster, distributed.Client(cluster) as client:
         res = run_study(small_config, tmp_path, client=client, progress=False, figures=False)
     assert res.backend["kind"] == "dask client" and res.chunks_computed == 5
     _same_tables(reference_run.out, tmp_path)
@@ -481,7 +481,7 @@ def test_dask_local_cluster_gives_the_same_results(small_config, reference_run, 
 def test_dask_scheduler_address_gives_the_same_results(small_config, reference_run, tmp_path):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as cluster:
+                                  dashboard_address=":0") as cluster:
         res = run_study(small_config, tmp_path, scheduler=cluster.scheduler_address, progress=False,
                         figures=False)
     assert res.backend["kind"].startswith("dask scheduler")

@@ -127,8 +127,10 @@ class _Dask(_Backend):
             kind = f"dask scheduler {scheduler}"
         elif client is None:
             n = workers or default_workers()
+            # the scheduler's HTTP server on a free port: its default 8787 may be taken (another
+            # cluster, a parallel test run), which distributed only warns about
             self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                         dashboard_address=None)
+                                         dashboard_address=":0")
             client = Client(self._cluster)
             kind = "dask LocalCluster"
         else:
