@@ -35,6 +35,10 @@ from pyvalidate.sensitivity import analyse_index, pearson, saltelli_sample, sobo
 from pyvalidate.study import base_size, default_study_path, load_study, parse_study, run_study
 
 REPO = Path(__file__).resolve().parent.parent
+#: how long a killed-study test waits for the study's first chunks before killing it anyway [s]: a cap
+#: only (the wait ends at the chunk it waits for); starting a process pool takes far more than the usual
+#: few seconds on a loaded machine (the tests themselves run in parallel, pytest-xdist)
+START_CAP = 300
 
 # --- SALib on the Ishigami function ------------------------------------------------------------
 
@@ -453,7 +457,7 @@ def test_resume_after_kill_9_of_a_process_pool_run(reference_run, tmp_path):
     proc = subprocess.Popen([sys.executable, "-c", script, *argv], cwd=REPO, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
     try:
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + START_CAP
         while (time.monotonic() < deadline and proc.poll() is None
                and not list((out / "chunks").glob("*.npz"))):
             time.sleep(0.01)

@@ -23,6 +23,10 @@ from pyvalidate.cli import main
 from pyvalidate.study import RECORD, default_study_path, load_study, run_study
 
 REPO = Path(__file__).resolve().parent.parent
+#: how long a killed-study test waits for the study's first chunks before killing it anyway [s]: a cap
+#: only (the wait ends at the chunk it waits for); starting a process pool takes far more than the usual
+#: few seconds on a loaded machine (the tests themselves run in parallel, pytest-xdist)
+START_CAP = 300
 SMALL = {"samples": 288, "models": ["wcbm"], "chunk_size": 64}
 ARGV = ["study", "--models", "wcbm", "--samples", "288", "--chunk-size", "64", "--json"]
 TABLES = ("designs-wcbm.csv", "sensitivity.json", "sensitivity.csv", "sensitivity-s2.csv",
@@ -187,7 +191,7 @@ def test_kill_9_then_resume_gives_the_same_tables_and_leaves_no_process(workers,
     out = tmp_path / "killed"
     proc = _study_process(out, workers)
     try:
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + START_CAP
         while time.monotonic() < deadline and proc.poll() is None:
             if len(list((out / "chunks").glob("wcbm-*.npz"))) >= after:
                 break
