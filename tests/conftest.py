@@ -46,10 +46,19 @@ def fmus(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     return {r.model_id: r.fmu for r in results}
 
 
+def _group(item: pytest.Item) -> str | None:
+    mark = item.get_closest_marker("xdist_group")
+    return mark.args[0] if mark and mark.args else None
+
+
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
         if FMU_FIXTURES & set(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.fmu)
+    # the longest first: the ``slow`` tests and the xdist groups holding one (each group keeps its
+    # order). On several cores (pytest-xdist) a long test handed out last would run alone at the end.
+    long_groups = {_group(i) for i in items if i.get_closest_marker("slow")} - {None}
+    items.sort(key=lambda i: not (i.get_closest_marker("slow") or _group(i) in long_groups))
 
 
 @pytest.fixture()
