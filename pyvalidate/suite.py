@@ -35,8 +35,8 @@ QUICK_DESIGNS = 1
 
 def run_suite(out: Path, quick: bool = False, fmu_dir: Path = Path("fmus"),
               workers: int | None = None) -> int:
-    """The whole suite on defaults into ``out``; returns 1 when a cross-check fails, else 0."""
-
+    """The whole suite on defaults into ``out``; returns 1 when a cross-check fails, else 0. ``workers``:
+    processes of the cross-check and of the study (default: the CPUs available, for both)."""
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {str(out)!r}: exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
@@ -64,7 +64,7 @@ def run_suite(out: Path, quick: bool = False, fmu_dir: Path = Path("fmus"),
     for m, why in problems.items():
         _say(f"{m}: no FMU ({why})")
     settings = Settings(designs=QUICK_DESIGNS) if quick else Settings()
-    report = crosscheck(targets, settings, progress=_say)
+    report = crosscheck(targets, settings, progress=_say, workers=workers)
     cc_dir = out / "crosscheck"
     if cc_dir.exists():
         shutil.rmtree(cc_dir)

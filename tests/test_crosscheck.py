@@ -9,10 +9,17 @@ for the eigensystem realization algorithm.
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import os
 import shutil
+import signal
+import subprocess
+import sys
+import time
 import zipfile
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -23,6 +30,8 @@ from scipy.linalg import expm
 from pyvalidate import crosscheck as cc
 from pyvalidate.cli import main
 from pyvalidate.crosscheck import era, load_map, observability
+from pyvalidate.crosscheck.checks import PHASES, CaseJob, CasePart
+from pyvalidate.crosscheck.pool import WorkerLost, run_jobs
 from pyvalidate.errors import InputError
 from pyvalidate.models import MODELS, get_model
 from pyvalidate.parameters import ParameterSet
@@ -418,13 +427,14 @@ def test_a_solver_failure_is_reported_and_the_other_models_still_checked(
     real = fmpy.simulate_fmu
 
     def simulate_fmu(filename: str, **kwargs: object) -> object:
-        if str(filename) == str(flaky):
+        # the FMU is simulated from its extracted folder, named after it (pyvalidate.fmu.instance)
+        if Path(filename).name.startswith("pyvalidate-fmu-flaky-"):
             raise RuntimeError("CVode error (code -1): mxstep steps taken before reaching tout")
         return real(filename, **kwargs)
 
-    monkeypatch.setattr(fmpy, "simulate_fmu", simulate_fmu)
+    monkeypatch.setattr(fmpy, "simulate_fmu", simulate_fmu)  # in this process: one worker
     report = cc.crosscheck([cc.Target("wcbm", str(flaky)), cc.Target("wcbm", str(tmp_path / "gone.fmu")),
-                            cc.Target("wcbm", good)], cc.Settings(designs=0, speeds=(5.0,)))
+                            cc.Target("wcbm", good)], cc.Settings(designs=0, speeds=(5.0,)), workers=1)
     first, second, third = report.models
     assert not first.passed and "simulation (ModelExchange) failed: CVode error" in first.errors[0]
     assert str(flaky) in first.errors[0]
@@ -438,8 +448,154 @@ def test_a_model_without_an_fmu_build_is_reported_with_the_reason(tmp_path: Path
     targets, problems = cc.default_targets(["wcbm"], tmp_path, build=False)
     assert problems == {} and targets[0].problem is None
     missing = cc.Target("wcbm", str(tmp_path / "x.fmu"), problem="no FMU build is defined for model 'wcbm'")
-    r = cc.crosscheck([missing]).models[0]
+    r = cc.crosscheck([missing], workers=1).models[0]
     assert not r.passed and r.errors == [missing.problem] and r.checks == []
+
+
+# ------------------------------------------------------------- in parallel
+def _same(a: object, b: object) -> bool:
+    """Exact equality of nested results (NaN equal to NaN: an unidentified root is NaN on both sides)."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        if not (isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and a.dtype == b.dtype):
+            return False
+        if a.dtype == object:
+            return a.shape == b.shape and a.tolist() == b.tolist()
+        return np.array_equal(a, b, equal_nan=True)
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, list | tuple):
+        return isinstance(b, list | tuple) and len(a) == len(b) and all(map(_same, a, b))
+    if isinstance(a, cc.Check):
+        return isinstance(b, cc.Check) and _same(dataclasses.astuple(a), dataclasses.astuple(b))
+    if isinstance(a, float | complex) and a != a:
+        return isinstance(b, float | complex) and b != b
+    return bool(a == b)
+
+
+def _numbers(report: cc.CrosscheckReport) -> list[object]:
+    """Everything a report holds and writes, per model, the seconds aside."""
+    return [({k: v for k, v in m.summary().items() if k != "seconds"}, m.checks, m.errors, m.notes,
+             m.engine_eigenvalues, m.fmu_eigenvalues, m.eigenvalue_modes,
+             [(t.design, t.speed, t.experiment, t.time, t.engine, t.fmu) for t in m.responses],
+             [(c.design, c.speed, c.identified, c.engine_modes, c.observable) for c in m.identified])
+            for m in report.models]
+
+
+@pytest.mark.fmu
+def test_the_parallel_crosscheck_gives_exactly_the_serial_result(fmus: dict[str, Path],
+                                                                 tmp_path: Path) -> None:
+    """Two models, three designs each, on two worker processes: every check, note, figure array and
+    summary number is the one the serial check (in this process) gives, to the last bit; a target
+    that cannot be checked is reported the same way in both."""
+    targets = [cc.Target("full-hands-off", str(fmus["full-hands-off"])), cc.Target("wcbm", str(fmus["wcbm"])),
+               cc.Target("wcbm", str(tmp_path / "gone.fmu"))]
+    settings = cc.Settings(designs=2, speeds=(1.0, 4.0, 7.0))
+    serial = cc.crosscheck(targets, settings, workers=1)
+    parallel = cc.crosscheck(targets, settings, workers=2)
+    assert [m.passed for m in serial.models] == [True, True, False]
+    for m in serial.models[:2]:  # not a vacuous comparison: every kind, for every design
+        assert {(c.kind, c.design) for c in m.checks} == {(k, d) for k in ("state-matrix", "eigenvalue",
+                                                          "response", "identified-mode") for d in range(3)}
+    assert _same(_numbers(parallel), _numbers(serial))
+
+
+def _part(design: int, k: int, failed: str | None = None) -> CasePart:
+    """Case ``k`` of a design with one check per phase (the eigenvalues in its case 0), each naming its
+    phase, design and case; ``failed``: the phase in which it stopped (its check made, the later
+    phases not run)."""
+    part = CasePart(design, float(k), k == 0, fmu_eigenvalues=np.full((1, 1), design + 0j))
+    for phase in PHASES[k > 0:]:
+        part.checks[phase].append(cc.Check(phase, design, float(k), phase, 0j, 0j, 0.0, 1.0))
+        if phase == failed:
+            part.failed, part.error = phase, f"FMU failed in the {phase} of design {design}"
+            break
+    return part
+
+
+@pytest.mark.parametrize("failed", [None, *PHASES])
+def test_parts_are_put_together_in_the_serial_order_up_to_the_first_failure(failed: str | None) -> None:
+    """Designs 0..2 at two speeds, with design 1's first case failing in ``failed``: the checks are
+    those of the serial check, phase by phase and case by case, up to that failure."""
+    from pyvalidate.crosscheck.run import _Key, _Plan
+
+    res = cc.ModelCrosscheck("wcbm", "x.fmu", "identity", cc.Settings(speeds=(0.0, 1.0)),
+                             speeds=np.array([0.0, 1.0]))
+    cases = [(d, k) for d in range(3) for k in range(2)]
+    jobs = [SimpleNamespace(design=d, speed=float(k)) for d, k in cases]
+    plan = _Plan(0, res, jobs, response_notes=["responses reached"])  # type: ignore[arg-type]
+    parts = {_Key(0, "wcbm", d, float(k)): _part(d, k, failed if (d, k) == (1, 0) else None)
+             for d, k in cases}
+    got = plan.assemble(parts)
+    order = [(phase, d, k) for phase in PHASES for d, k in cases if phase != "eigenvalues" or k == 0]
+    if failed:
+        order = order[:order.index((failed, 1, 0)) + 1]
+    assert [(c.kind, c.design, int(c.speed)) for c in got.checks] == order
+    assert got.errors == ([f"FMU failed in the {failed} of design 1"] if failed else [])
+    assert ("responses reached" in got.notes) == (failed != "eigenvalues")
+    assert (got.fmu_eigenvalues is not None) == (failed != "eigenvalues")
+    assert got.cases == (0 if failed == "eigenvalues" else 3 * 2)
+
+
+class _KillsItsWorker:
+    """Unpickled in a worker process, it ends the process (as the OOM killer or kill -9 would)."""
+
+    def __reduce__(self) -> tuple[object, tuple[int]]:
+        return os._exit, (9,)
+
+
+@pytest.mark.slow
+def test_a_dead_worker_process_is_one_clear_error() -> None:
+    from pyvalidate.crosscheck.run import _Key
+
+    job = CaseJob(cc.Target("wcbm", "x.fmu"), cc.Settings(), None, None, False, 0, 5.0,  # type: ignore[arg-type]
+                  True, _KillsItsWorker(), np.zeros(1), np.zeros(1), np.zeros(1), (), ())  # type: ignore[arg-type]
+    tasks = [(_Key(0, "wcbm", d, 5.0), dataclasses.replace(job, design=d)) for d in range(2)]
+    with pytest.raises(WorkerLost, match=r"worker process died .* while cross-checking wcbm, design [01] at "
+                                         r"5 m/s; "):
+        run_jobs(tasks, workers=2)
+
+
+@pytest.mark.slow
+@pytest.mark.fmu
+def test_ctrl_c_stops_a_parallel_crosscheck_with_one_line(fmus: dict[str, Path]) -> None:
+    """SIGINT to the command's process group (a terminal's Ctrl-C) while the workers check: exit 130,
+    one line on stderr after the progress, no traceback of the workers."""
+    argv = [sys.executable, "-m", "pyvalidate", "crosscheck", "--model", "full-hands-on", "--fmu",
+            str(fmus["full-hands-on"]), "--designs", "3", "--workers", "2"]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        assert proc.stderr is not None
+        for line in proc.stderr:  # the pool starts after this
+            if "on 2 processes" in line:
+                break
+        time.sleep(2.0)
+        os.killpg(proc.pid, signal.SIGINT)
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1] == "pyvalidate: interrupted"
+    assert "Traceback" not in err and out == ""
+
+
+@pytest.mark.fmu
+def test_one_simulator_gives_each_run_the_result_of_a_fresh_fmu(fmus: dict[str, Path]) -> None:
+    """Runs on one opened FMU, in any order, equal one-shot runs to the last bit: no state carries over."""
+    from pyvalidate.fmu.forced import Pulse, PulseSimulator, simulate_pulses
+
+    runs = [dict(start_values={"v": 5.0, "phid": 0.5, "mB": 80.0}, pulses=[Pulse("T_delta", 1.0, 0.1, 0.2)],
+                 stop_time=2.0, fmi_type=fmi) for fmi in ("ModelExchange", "CoSimulation")]
+    runs.append(dict(start_values={"v": 0.5}, pulses=[], stop_time=1.0, fmi_type="ModelExchange"))
+    path = fmus["wcbm"]
+    with PulseSimulator(path) as sim:
+        first = [sim.simulate(output_interval=0.01, relative_tolerance=1e-11, **r) for r in runs]
+        again = [sim.simulate(output_interval=0.01, relative_tolerance=1e-11, **r) for r in runs[::-1]][::-1]
+    for a, b, r in zip(first, again, runs, strict=True):
+        fresh = simulate_pulses(path, output_interval=0.01, relative_tolerance=1e-11, **r)
+        assert np.array_equal(a.states, fresh.states) and np.array_equal(b.states, fresh.states)
 
 
 @pytest.mark.fmu
@@ -462,6 +618,7 @@ def test_crosscheck_cli_default_targets_json_and_report(fmus: dict[str, Path], t
     (["crosscheck", "--fmu", "x.fmu"], "--model ID"),
     (["crosscheck", "--map", "m.toml"], "--map"),
     (["crosscheck", "--model", "nope"], "--model = 'nope'"),
+    (["crosscheck", "--workers", "0"], "--workers 0"),
     (["simulate", "--speed", "5", "--initial", "psi=1"], "'psi' is not a state of wcbm"),
     (["simulate", "--speed", "5", "--input", "pulse:F_y:1:0.1"], "'F_y' is not an input of wcbm"),
     (["simulate", "--speed", "5", "--duration", "1.005", "--dt", "0.01"], "--duration"),

@@ -43,11 +43,16 @@ from ..crosscheck import (
     load_map,
     write_report,
 )
+from ..crosscheck.session import simulate_mapped
 from ..errors import FMUError, InputError
-from ..models import MODELS, get_model
-from ..response import INPUT_GRAMMAR, TimeResponse, engine_response, input_signals, parse_input
+from ..fmu.forced import PulseSimulator
+from ..models import MODELS, Model, get_model
+from ..parameters import ParameterSet
+from ..response import INPUT_GRAMMAR, InputPulse, TimeResponse, engine_response, input_signals, parse_input
+from ..study import default_workers
 from ..variants import applicable, parse_variants
 from .options import build_parameters, float_option, int_option, parse_assignments, parse_speeds, speed_option
+from .study import MAX_WORKERS
 
 DEFAULT_FMU_DIR = "fmus"
 
@@ -85,7 +90,8 @@ def cmd_crosscheck(args: argparse.Namespace) -> int:
         if not args.json:
             print(msg, file=sys.stderr)
 
-    report = crosscheck(targets, settings, progress)  # a target with a problem is reported, not checked
+    # a target with a problem is reported, not checked
+    report = crosscheck(targets, settings, progress, workers=args.workers)
     if args.report:
         path = write_report(report, Path(args.report))
         progress(f"wrote {path}")
@@ -140,46 +146,11 @@ def _print_report(report: CrosscheckReport) -> None:
 
 # ------------------------------------------------------------------- simulate
 def cmd_simulate(args: argparse.Namespace) -> int:
-    from .._io import writable_file
-
     model = get_model(args.model, parse_variants(args.variant))
     params = build_parameters(args)
-    if not (math.isfinite(args.rtol) and 1e-14 <= args.rtol < 1):
-        raise InputError(f"--rtol {args.rtol!r}: must be in [1e-14, 1)")
-    if not (math.isfinite(args.dt) and args.dt > 0):
-        raise InputError(f"--dt {args.dt!r}: must be a finite time > 0 s")
-    if not (math.isfinite(args.duration) and args.duration > 0):
-        raise InputError(f"--duration {args.duration!r}: must be a finite time > 0 s")
-    steps = args.duration / args.dt
-    if steps > MAX_STEPS:
-        raise InputError(f"--duration {args.duration:g} with --dt {args.dt:g}: {steps:.4g} steps; at most "
-                         f"{MAX_STEPS} (a longer --dt or a shorter --duration)")
-    n = round(steps)
-    whole = n >= 1 and abs(n * args.dt - args.duration) <= 1e-9 * max(n, 1)
-    if not whole:
-        raise InputError(f"--duration {args.duration!r}: must be > 0 s and a whole number of --dt "
-                         f"({args.dt:g} s)")
-    initial = parse_assignments(args.initial, "--initial")
-    pulses = [parse_input(item) for item in args.input or ()]
-    for name, value in initial.items():
-        if name not in model.states:
-            raise InputError(f"--initial {name}={value:g}: {name!r} is not a state of {model.id}; states are "
-                             f"{', '.join(model.states)}")
-        if not (math.isfinite(value) and abs(value) <= MAX_INITIAL):
-            raise InputError(f"--initial {name}={value:g}: must be a finite number in [-{MAX_INITIAL:g}, "
-                             f"{MAX_INITIAL:g}] (a linear model about upright running)")
-    t = np.arange(n + 1) * args.dt
+    t, initial, pulses = _simulate_inputs(args, model)
     u = input_signals(model, pulses, t)  # checks the inputs' names
-    if args.csv:
-        writable_file(args.csv, "--csv")
-    if args.plot:
-        writable_file(args.plot, "--plot", (".png", ".svg", ".pdf"))
-    if args.map and args.source == "engine":
-        raise InputError(f"--map {args.map!r}: only used with --source fmu or both")
-    if args.fmu and args.source == "engine":
-        raise InputError(f"--fmu {args.fmu!r}: only used with --source fmu or both")
-    if args.fmu and args.source in ("fmu", "both"):
-        check_fmu_input(model, args.fmu, args.map)
+    _check_simulate_outputs(args, model)
     for p in pulses:
         if abs(p.amplitude) > MAX_AMPLITUDE:
             raise InputError(f"--input {p.input}: amplitude {p.amplitude:g} must be within "
@@ -211,14 +182,59 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _check_growth(model: object, params: object, speed: float, duration: float) -> None:
+def _simulate_inputs(args: argparse.Namespace, model: Model) -> tuple[np.ndarray, dict[str, float],
+                                                                        list[InputPulse]]:
+    """The sampling instants, the initial state and the input pulses of ``simulate``, checked."""
+    if not (math.isfinite(args.rtol) and 1e-14 <= args.rtol < 1):
+        raise InputError(f"--rtol {args.rtol!r}: must be in [1e-14, 1)")
+    if not (math.isfinite(args.dt) and args.dt > 0):
+        raise InputError(f"--dt {args.dt!r}: must be a finite time > 0 s")
+    if not (math.isfinite(args.duration) and args.duration > 0):
+        raise InputError(f"--duration {args.duration!r}: must be a finite time > 0 s")
+    steps = args.duration / args.dt
+    if steps > MAX_STEPS:
+        raise InputError(f"--duration {args.duration:g} with --dt {args.dt:g}: {steps:.4g} steps; at most "
+                         f"{MAX_STEPS} (a longer --dt or a shorter --duration)")
+    n = round(steps)
+    if not (n >= 1 and abs(n * args.dt - args.duration) <= 1e-9 * max(n, 1)):
+        raise InputError(f"--duration {args.duration!r}: must be > 0 s and a whole number of --dt "
+                         f"({args.dt:g} s)")
+    initial = parse_assignments(args.initial, "--initial")
+    pulses = [parse_input(item) for item in args.input or ()]
+    for name, value in initial.items():
+        if name not in model.states:
+            raise InputError(f"--initial {name}={value:g}: {name!r} is not a state of {model.id}; states are "
+                             f"{', '.join(model.states)}")
+        if not (math.isfinite(value) and abs(value) <= MAX_INITIAL):
+            raise InputError(f"--initial {name}={value:g}: must be a finite number in [-{MAX_INITIAL:g}, "
+                             f"{MAX_INITIAL:g}] (a linear model about upright running)")
+    return np.arange(n + 1) * args.dt, initial, pulses
+
+
+def _check_simulate_outputs(args: argparse.Namespace, model: Model) -> None:
+    """The output files and the FMU options of ``simulate``: writable, and used with the sources they
+    concern (a user's ``--fmu`` and ``--map`` checked as input)."""
+    from .._io import writable_file
+
+    if args.csv:
+        writable_file(args.csv, "--csv")
+    if args.plot:
+        writable_file(args.plot, "--plot", (".png", ".svg", ".pdf"))
+    if args.map and args.source == "engine":
+        raise InputError(f"--map {args.map!r}: only used with --source fmu or both")
+    if args.fmu and args.source == "engine":
+        raise InputError(f"--fmu {args.fmu!r}: only used with --source fmu or both")
+    if args.fmu and args.source in ("fmu", "both"):
+        check_fmu_input(model, args.fmu, args.map)
+
+
+def _check_growth(model: Model, params: ParameterSet, speed: float, duration: float) -> None:
     """Refuse a duration over which an unstable response overflows (a linear model grows as e^(sigma t))."""
-    A = model.state_matrix(params, np.array([speed]))  # type: ignore[attr-defined]
-    sigma = float(np.max(np.linalg.eigvals(np.asarray(A).reshape(A.shape[-2:])).real))
-    name = model.id  # type: ignore[attr-defined]
+    A = np.asarray(model.state_matrix(params, np.array([speed])))
+    sigma = float(np.max(np.linalg.eigvals(A.reshape(A.shape[-2:])).real))
     if sigma > 0 and sigma * duration > MAX_GROWTH:
-        raise InputError(f"--duration {duration:g}: at {speed:g} m/s {name} is unstable (largest real part "
-                         f"{sigma:.4g} 1/s) and its response grows by e^{sigma * duration:.0f}, beyond "
+        raise InputError(f"--duration {duration:g}: at {speed:g} m/s {model.id} is unstable (largest real "
+                         f"part {sigma:.4g} 1/s) and its response grows by e^{sigma * duration:.0f}, beyond "
                          f"floating point; at most {MAX_GROWTH / sigma:.4g} s at this speed")
 
 
@@ -228,34 +244,27 @@ MAX_GROWTH = 600.0
 MAX_AMPLITUDE = 1e6
 
 
-def _fmu_response(args: argparse.Namespace, model: object, params: object, t: np.ndarray,
-                  initial: dict[str, float], pulses: list, u: np.ndarray) -> TimeResponse:
-    from ..fmu.forced import Pulse, describe, simulate_pulses
-
+def _fmu_response(args: argparse.Namespace, model: Model, params: ParameterSet, t: np.ndarray,
+                  initial: dict[str, float], pulses: list[InputPulse], u: np.ndarray) -> TimeResponse:
+    """The FMU's response (``--fmu``, else our own FMU of the model, built if needed) in the engine's
+    terms, through the variable map (``--map``, else the identity)."""
     if args.fmu:
         path = args.fmu
     else:
-        targets, problems = default_targets([model.id], args.fmu_dir)  # type: ignore[attr-defined]
+        targets, problems = default_targets([model.id], args.fmu_dir)
         if problems:
-            raise FMUError(problems[model.id])  # type: ignore[attr-defined]
+            raise FMUError(problems[model.id])
         path = targets[0].fmu
-    info = describe(path)
-    vmap = (load_map(args.map, info.parameters) if args.map
-            else identity_map(info.states, info.parameters, info.inputs, model))  # type: ignore[arg-type]
-    check_map(vmap, info.path, info.states, info.parameters, info.inputs, model)  # type: ignore[arg-type]
-    fmu_pulses = []
-    for p in pulses:
-        link = vmap.input_link(p.input)
-        if link is None:
-            raise FMUError(f"{info.path}: no FMU input is mapped to the engine input {p.input!r}")
-        fmu_pulses.append(Pulse(link.fmu, link.scale * p.amplitude, p.start, p.stop))
-    start = {**vmap.start_values(params, args.speed), **vmap.initial(initial)}  # type: ignore[arg-type]
-    sim = simulate_pulses(info.path, start_values=start, pulses=fmu_pulses, stop_time=float(t[-1]),
-                          output_interval=args.dt, fmi_type="ModelExchange" if args.fmi_type == "me"
-                          else "CoSimulation", relative_tolerance=args.rtol)
-    states = vmap.to_engine(sim.names, sim.states, model)  # type: ignore[arg-type]
-    return TimeResponse(model.id, float(args.speed), t, states, model.states, u,  # type: ignore[attr-defined]
-                        model.inputs, source="fmu")  # type: ignore[attr-defined]
+    with PulseSimulator(path) as sim:
+        info = sim.info
+        vmap = (load_map(args.map, info.parameters) if args.map
+                else identity_map(info.states, info.parameters, info.inputs, model))
+        check_map(vmap, info.path, info.states, info.parameters, info.inputs, model)
+        states = simulate_mapped(sim, vmap, model, params, float(args.speed), initial=initial, pulses=pulses,
+                                 stop_time=float(t[-1]), output_interval=args.dt,
+                                 fmi_type="ModelExchange" if args.fmi_type == "me" else "CoSimulation",
+                                 rtol=args.rtol)
+    return TimeResponse(model.id, float(args.speed), t, states, model.states, u, model.inputs, source="fmu")
 
 
 def _write_csv(path: Path, responses: dict[str, TimeResponse]) -> None:
@@ -283,7 +292,9 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                     "free responses vs "
                     f"the engine's weave/capsize/wobble. Tolerances: eigenvalues {EIG_RTOL:g} relative, "
                     f"responses {RESPONSE_RTOL:g} of the peak, identified modes {IDENTIFIED_RTOL:g} relative "
-                    "(docs/validation.md). Exit 0 when all pass, 1 when any fails, 2 on bad input.")
+                    "(docs/validation.md). The designs are checked on --workers processes in parallel "
+                    "(the results do not depend on their number). Exit 0 when all pass, 1 when any fails, "
+                    "2 on bad input.")
     p.add_argument("--model", default="all", metavar="ID|all", help=f"model id ({ids}) or all (default: all)")
     p.add_argument("--designs", type=int_option("--designs", 0, MAX_CROSSCHECK_DESIGNS),
                    default=DEFAULT_DESIGNS, metavar="N",
@@ -301,6 +312,10 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    help="where our own FMUs are (built there if missing or stale; "
                         f"default: {DEFAULT_FMU_DIR})")
     p.add_argument("--no-build", action="store_true", help="do not build missing or stale FMUs")
+    p.add_argument("--workers", metavar="N", type=int_option("--workers", 1, MAX_WORKERS), default=None,
+                   help="processes the designs are checked on, each opening every FMU once; 1 checks them "
+                        "in this process; the results are the same for any N "
+                        f"(default: the CPUs available, {default_workers()} here, as for the study)")
     p.add_argument("--json", action="store_true", help="machine-readable summary on stdout")
     p.add_argument("--report", metavar="DIR", help="write a Markdown report with figures into DIR")
     p.add_argument("--variant", action="append", metavar="CHOICE=OPTION",

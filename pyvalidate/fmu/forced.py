@@ -13,7 +13,9 @@ repeated time entries at the edges, which fmpy treats as input events:
   the input constant over a step, so the pulse is reproduced exactly.
 
 Only the samples on the regular output grid are returned. All names here are
-the FMU's own variable names.
+the FMU's own variable names. :class:`PulseSimulator` runs many simulations of
+one FMU (its archive extracted and its libraries loaded once, a fresh instance
+per run); :func:`simulate_pulses` is one simulation.
 """
 
 from __future__ import annotations
@@ -27,9 +29,12 @@ import numpy as np
 from ..errors import FMUError
 from ..pulse import Pulse  # the same rectangular signal as the engine's
 from .description import FMUVariables, describe, one_line
+from .instance import ExtractedFMU
 from .linearize import SimulationResult
 
-__all__ = ["FMUVariables", "Pulse", "describe", "simulate_pulses"]
+__all__ = ["FMUVariables", "Pulse", "PulseSimulator", "describe", "simulate_pulses"]
+
+FMIType = Literal["ModelExchange", "CoSimulation"]
 
 
 def _signal_table(inputs: Sequence[str], pulses: Sequence[Pulse], stop_time: float) -> np.ndarray | None:
@@ -53,19 +58,63 @@ def _signal_table(inputs: Sequence[str], pulses: Sequence[Pulse], stop_time: flo
     return np.array(rows, dtype=[("time", np.float64), *((n, np.float64) for n in inputs)])
 
 
-def simulate_pulses(fmu: str | os.PathLike[str], *, start_values: Mapping[str, float] | None = None,
-                    pulses: Sequence[Pulse] = (), stop_time: float, output_interval: float,
-                    fmi_type: Literal["ModelExchange", "CoSimulation"] = "ModelExchange",
-                    relative_tolerance: float | None = None) -> SimulationResult:
-    """Simulate the FMU from ``start_values`` (parameters, speed, initial states; FMU names) under ``pulses``.
+class PulseSimulator:
+    """Simulations of one FMU under pulses, as many as needed: its description read and its archive
+    extracted once, the library of each interface loaded once (:meth:`ExtractedFMU.library`); every
+    simulation runs on a fresh instance of that library (``fmi2Instantiate`` to ``fmi2FreeInstance``),
+    so no run sees the state another left. A context manager; :meth:`close` unloads and deletes."""
 
-    Returns the states on the grid ``0, output_interval, ..., stop_time``.
-    Any fmpy or solver failure raises FMUError with the FMU path and the
-    interface used.
-    """
-    from fmpy import simulate_fmu
+    def __init__(self, fmu: str | os.PathLike[str]) -> None:
+        self._extracted = ExtractedFMU(fmu, model_exchange=False)
+        self.path = self._extracted.path
+        self.info = FMUVariables.of(self.path, self._extracted.model_description)
 
-    info = describe(fmu)
+    def __enter__(self) -> PulseSimulator:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self._extracted.close()
+
+    def simulate(self, *, start_values: Mapping[str, float] | None = None, pulses: Sequence[Pulse] = (),
+                 stop_time: float, output_interval: float, fmi_type: FMIType = "ModelExchange",
+                 relative_tolerance: float | None = None) -> SimulationResult:
+        """Simulate from ``start_values`` (parameters, speed, initial states; FMU names) under ``pulses``.
+
+        Returns the states on the grid ``0, output_interval, ..., stop_time``. Any fmpy or solver
+        failure raises FMUError with the FMU path and the interface used.
+        """
+        from fmpy import simulate_fmu
+
+        n = _check_run(self.info, pulses, stop_time, output_interval, fmi_type)
+        kwargs: dict[str, Any] = {
+            "fmi_type": fmi_type, "start_values": dict(start_values or {}), "output": list(self.info.states),
+            "stop_time": stop_time, "output_interval": output_interval,
+            "input": _signal_table(self.info.inputs, pulses, stop_time)}
+        if fmi_type == "ModelExchange":
+            kwargs.update(solver="CVode", record_events=False)
+            if relative_tolerance is not None:
+                kwargs["relative_tolerance"] = relative_tolerance
+        lib = self._extracted.library(fmi_type)
+        try:
+            lib.instantiate()
+        except Exception as exc:
+            raise FMUError(f"{self.path}: simulation ({fmi_type}) failed: {one_line(exc)}") from None
+        try:
+            result = simulate_fmu(self._extracted.dir, model_description=self._extracted.model_description,
+                                  fmu_instance=lib, **kwargs)
+        except Exception as exc:  # fmpy and the solver raise bare exceptions
+            raise FMUError(f"{self.path}: simulation ({fmi_type}) failed: {one_line(exc)}") from None
+        finally:
+            lib.fmi2FreeInstance(lib.component)  # the instance; the library stays loaded
+        return _on_grid(self.info, result, n, output_interval, stop_time, fmi_type)
+
+
+def _check_run(info: FMUVariables, pulses: Sequence[Pulse], stop_time: float, output_interval: float,
+               fmi_type: str) -> int:
+    """Refuse a run the FMU cannot do (FMUError naming why); return the number of output intervals."""
     unknown = [p.input for p in pulses if p.input not in info.inputs]
     if unknown:
         raise FMUError(f"{info.path}: no input {unknown[0]!r}; the FMU's inputs are "
@@ -84,18 +133,12 @@ def simulate_pulses(fmu: str | os.PathLike[str], *, start_values: Mapping[str, f
     if n < 1 or abs(n * output_interval - stop_time) > 1e-9 * stop_time:
         raise FMUError(f"stop_time {stop_time:g} s must be a whole number of output intervals "
                        f"({output_interval:g} s)")
-    kwargs: dict[str, Any] = {
-        "fmi_type": fmi_type, "start_values": dict(start_values or {}), "output": list(info.states),
-        "stop_time": stop_time, "output_interval": output_interval,
-        "input": _signal_table(info.inputs, pulses, stop_time)}
-    if fmi_type == "ModelExchange":
-        kwargs.update(solver="CVode", record_events=False)
-        if relative_tolerance is not None:
-            kwargs["relative_tolerance"] = relative_tolerance
-    try:
-        result = simulate_fmu(info.path, **kwargs)
-    except Exception as exc:  # fmpy and the solver raise bare exceptions
-        raise FMUError(f"{info.path}: simulation ({fmi_type}) failed: {one_line(exc)}") from None
+    return n
+
+
+def _on_grid(info: FMUVariables, result: Any, n: int, output_interval: float, stop_time: float,
+             fmi_type: str) -> SimulationResult:
+    """fmpy's result at the instants ``0, output_interval, ..., n output_interval`` only."""
     t = np.asarray(result["time"], dtype=float)
     states = np.column_stack([np.asarray(result[s], dtype=float) for s in info.states])
     grid = np.arange(n + 1) * output_interval
@@ -108,3 +151,14 @@ def simulate_pulses(fmu: str | os.PathLike[str], *, start_values: Mapping[str, f
     if not np.all(np.isfinite(states[idx])):
         raise FMUError(f"{info.path}: simulation ({fmi_type}) produced non-finite states")
     return SimulationResult(grid, states[idx], info.states)
+
+
+def simulate_pulses(fmu: str | os.PathLike[str], *, start_values: Mapping[str, float] | None = None,
+                    pulses: Sequence[Pulse] = (), stop_time: float, output_interval: float,
+                    fmi_type: FMIType = "ModelExchange",
+                    relative_tolerance: float | None = None) -> SimulationResult:
+    """One simulation of the FMU (:meth:`PulseSimulator.simulate`; its errors too)."""
+    with PulseSimulator(fmu) as sim:
+        return sim.simulate(start_values=start_values, pulses=pulses, stop_time=stop_time,
+                            output_interval=output_interval, fmi_type=fmi_type,
+                            relative_tolerance=relative_tolerance)

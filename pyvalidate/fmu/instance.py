@@ -1,5 +1,6 @@
-"""The one opener of FMUs for Model Exchange: extracted once, instantiated through fmpy's ``FMU2Model``
-as often as needed, the extracted files deleted on :meth:`ExtractedFMU.close` (or when collected)."""
+"""The one opener of FMUs: extracted once, instantiated through fmpy's ``FMU2Model`` as often as needed
+(or its shared library of either interface loaded once, :meth:`ExtractedFMU.library`), the extracted
+files deleted on :meth:`ExtractedFMU.close` (or when collected)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import os
 import shutil
 import tempfile
 import weakref
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -28,7 +30,8 @@ def ptr(a: np.ndarray) -> Any:
 
 
 class ExtractedFMU:
-    """An FMU that supports Model Exchange, read and extracted to a temporary directory.
+    """An FMU (that supports Model Exchange, unless ``model_exchange=False``), read and extracted to a
+    temporary directory.
 
     Attributes
     ----------
@@ -41,22 +44,25 @@ class ExtractedFMU:
     states : tuple of str
         The states in derivative order.
     provides_directional_derivative : bool
-        Whether ``fmi2GetDirectionalDerivative`` is available.
+        Whether ``fmi2GetDirectionalDerivative`` is available (in Model Exchange).
     """
 
-    def __init__(self, fmu: str | os.PathLike[str]) -> None:
+    def __init__(self, fmu: str | os.PathLike[str], *, model_exchange: bool = True) -> None:
         from fmpy import extract
 
         self.path = str(fmu)
-        md = read_description(self.path, model_exchange=True)
+        md = read_description(self.path, model_exchange=model_exchange)
         self.model_description = md
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.states: tuple[str, ...] = tuple(d.variable.derivative.name for d in md.derivatives)
         self.derivative_vrs = [d.variable.valueReference for d in md.derivatives]
         self.state_vrs = [self.vr[s] for s in self.states]
-        self.provides_directional_derivative = bool(md.modelExchange.providesDirectionalDerivative)
-        self.dir = tempfile.mkdtemp(prefix="pyvalidate-fmu-")
-        self._cleanup = weakref.finalize(self, shutil.rmtree, self.dir, True)
+        self.provides_directional_derivative = bool(md.modelExchange is not None
+                                                    and md.modelExchange.providesDirectionalDerivative)
+        # the FMU's name in the folder's: which FMU a temporary folder (or a solver call) belongs to
+        self.dir = tempfile.mkdtemp(prefix=f"pyvalidate-fmu-{Path(self.path).stem}-")
+        self._libraries: dict[str, Any] = {}
+        self._cleanup = weakref.finalize(self, _release, self._libraries, self.dir)
         try:
             extract(self.path, self.dir)
         except Exception as exc:  # a zip that lists but cannot be extracted
@@ -78,6 +84,36 @@ class ExtractedFMU:
             raise
         return fmu
 
+    def library(self, fmi_type: str) -> Any:
+        """The FMU's shared library for ``fmi_type`` (``"ModelExchange"`` or ``"CoSimulation"``): an fmpy
+        ``FMU2Model`` or ``FMU2Slave`` with the library loaded and its functions bound, not instantiated;
+        loaded on the first call and kept until :meth:`close`. Each ``instantiate()`` on it makes a fresh
+        instance (``fmi2Instantiate``), to be freed by ``fmi2FreeInstance(component)``: the library stays."""
+        if fmi_type not in self._libraries:
+            from fmpy.fmi2 import FMU2Model, FMU2Slave
+
+            md = self.model_description
+            kind, interface = ((FMU2Model, md.modelExchange) if fmi_type == "ModelExchange"
+                               else (FMU2Slave, md.coSimulation))
+            if interface is None:
+                raise FMUError(f"{self.path}: the FMU does not support {fmi_type}")
+            try:
+                self._libraries[fmi_type] = kind(guid=md.guid, unzipDirectory=self.dir,
+                                                 modelIdentifier=interface.modelIdentifier)
+            except Exception as exc:  # a missing or foreign binary
+                raise FMUError(f"{self.path}: cannot load its {fmi_type} library: {one_line(exc)}") from None
+        return self._libraries[fmi_type]
+
     def close(self) -> None:
-        """Delete the extracted files."""
+        """Unload the libraries and delete the extracted files."""
         self._cleanup()
+
+
+def _release(libraries: dict[str, Any], folder: str) -> None:
+    for lib in libraries.values():
+        try:
+            lib.freeLibrary()
+        except Exception:  # already unloaded, or the process is shutting down
+            pass
+    libraries.clear()
+    shutil.rmtree(folder, True)
