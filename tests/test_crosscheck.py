@@ -593,9 +593,13 @@ def test_one_simulator_gives_each_run_the_result_of_a_fresh_fmu(fmus: dict[str, 
     with PulseSimulator(path) as sim:
         first = [sim.simulate(output_interval=0.01, relative_tolerance=1e-11, **r) for r in runs]
         again = [sim.simulate(output_interval=0.01, relative_tolerance=1e-11, **r) for r in runs[::-1]][::-1]
+        # a run without pulses leaves the inputs at their start values (0): the run with a table of zeros
+        zeros = sim.simulate(output_interval=0.01, relative_tolerance=1e-11,
+                             **{**runs[2], "pulses": [Pulse("T_delta", 0.0, 0.0, 1.0)]})
     for a, b, r in zip(first, again, runs, strict=True):
         fresh = simulate_pulses(path, output_interval=0.01, relative_tolerance=1e-11, **r)
         assert np.array_equal(a.states, fresh.states) and np.array_equal(b.states, fresh.states)
+    assert np.array_equal(zeros.states, first[2].states)
 
 
 @pytest.mark.fmu

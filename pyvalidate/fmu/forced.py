@@ -89,10 +89,13 @@ class PulseSimulator:
         from fmpy import simulate_fmu
 
         n = _check_run(self.info, pulses, stop_time, output_interval, fmi_type)
+        # no pulses and every input starting at 0: the inputs are left alone, the same run as with a
+        # table of zeros, which fmpy would apply at every step (a quarter of a free run's time)
+        at_rest = not pulses and all(self.info.starts.get(u) == 0.0 for u in self.info.inputs)
         kwargs: dict[str, Any] = {
             "fmi_type": fmi_type, "start_values": dict(start_values or {}), "output": list(self.info.states),
             "stop_time": stop_time, "output_interval": output_interval,
-            "input": _signal_table(self.info.inputs, pulses, stop_time)}
+            "input": None if at_rest else _signal_table(self.info.inputs, pulses, stop_time)}
         if fmi_type == "ModelExchange":
             kwargs.update(solver="CVode", record_events=False)
             if relative_tolerance is not None:
