@@ -477,6 +477,30 @@ def test_dask_local_cluster_gives_the_same_results(small_config, reference_run, 
     _same_tables(reference_run.out, tmp_path)
 
 
+def _malloc_trim_threshold() -> str | None:
+    return os.environ.get("MALLOC_TRIM_THRESHOLD_")
+
+
+@pytest.mark.slow
+def test_the_local_cluster_of_workers_dask_gives_the_same_results(small_config, reference_run, tmp_path,
+                                                                  monkeypatch):
+    """The LocalCluster ``--workers dask`` starts (spawned worker processes, pyvalidate's Dask settings):
+    its workers run without Dask's MALLOC_TRIM_THRESHOLD_ (docs/performance.md, "Scaling")."""
+    pytest.importorskip("distributed")
+    from pyvalidate.study import make_backend
+
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    backend = make_backend(workers="dask")
+    try:
+        assert backend.description["kind"] == "dask LocalCluster"
+        assert set(backend.client.run(_malloc_trim_threshold).values()) == {None}
+        res = run_study(small_config, tmp_path, client=backend.client, progress=False, figures=False)
+    finally:
+        backend.close()
+    assert res.chunks_computed == 5
+    _same_tables(reference_run.out, tmp_path)
+
+
 @pytest.mark.slow
 def test_dask_scheduler_address_gives_the_same_results(small_config, reference_run, tmp_path):
     distributed = pytest.importorskip("distributed")

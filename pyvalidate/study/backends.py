@@ -108,11 +108,29 @@ def _die_with_parent(main_pid: int) -> None:
     threading.Thread(target=watch, daemon=True, name="pyvalidate-parent-watch").start()
 
 
+#: Dask settings of the LocalCluster ``--workers dask`` starts (measured in docs/performance.md,
+#: "Scaling"). Dask's nanny starts its workers with ``MALLOC_TRIM_THRESHOLD_=65536``; setting it
+#: turns off glibc's adaptive mmap threshold, so every NumPy array over 128 KiB the engine makes
+#: is a fresh ``mmap`` to fault in and ``munmap`` (3-7x the page faults of the process pool,
+#: 20-80 % more CPU per chunk). The event loops of the workers, the scheduler and the nannies
+#: (all but the workers in the study's process) wake every 10-20 ms for the profiler and the
+#: tick, every 100 ms for the memory monitor: 0.14 cores of a 2-core machine, 0.02 with these.
+#: Without a dashboard nobody reads the profiles; memory is still checked every second.
+_LOCAL_CLUSTER_CONFIG = {
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,  # None: not set
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+}
+
+
 class _Dask(_Backend):
     """A Dask cluster: an existing scheduler, a given client, or a new LocalCluster."""
 
     def __init__(self, scheduler: str | None = None, client: Any = None, workers: int | None = None) -> None:
         try:
+            import dask
             from dask.distributed import Client, LocalCluster
         except ImportError:
             raise InputError("--workers dask / --scheduler: dask is not installed; "
@@ -127,8 +145,9 @@ class _Dask(_Backend):
             kind = f"dask scheduler {scheduler}"
         elif client is None:
             n = workers or default_workers()
-            self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                         dashboard_address=None)
+            with dask.config.set(_LOCAL_CLUSTER_CONFIG):  # read as the cluster starts; then as before
+                self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                             dashboard_address=None)
             client = Client(self._cluster)
             kind = "dask LocalCluster"
         else:
