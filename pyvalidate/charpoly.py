@@ -47,6 +47,68 @@ def _polymul(a: list[np.ndarray], b: list[np.ndarray]) -> list[np.ndarray]:
     return out  # type: ignore[return-value]
 
 
+def balance(M: np.ndarray, sweeps: int = 5) -> np.ndarray:
+    """Diagonal scalings ``d`` (``batch + (n,)``) that balance the non-negative matrices ``M``
+    (``batch + (n, n)``): in ``D^-1 M D`` every row's off-diagonal sum is close to its column's
+    (Osborne's iteration, as LAPACK's ``gebal`` does before an eigenvalue computation)."""
+    d = np.ones(M.shape[:-1])
+    off = M * (1.0 - np.eye(M.shape[-1]))
+    for _ in range(sweeps):
+        B = off * d[..., None, :] / d[..., :, None]
+        row, col = B.sum(axis=-1), B.sum(axis=-2)
+        d = d * np.sqrt(np.where((row > 0) & (col > 0), row / np.where(col > 0, col, 1.0), 1.0))
+    return d
+
+
+def term_rank(pattern: np.ndarray) -> int:
+    """The largest number of nonzeros of the boolean matrix ``pattern`` no two in a row or a column
+    (a maximum bipartite matching): an upper bound on the rank of every matrix with that pattern."""
+    rows = [np.nonzero(r)[0].tolist() for r in np.asarray(pattern, dtype=bool)]
+    owner: dict[int, int] = {}
+
+    def augment(i: int, seen: set[int]) -> bool:
+        for j in rows[i]:
+            if j not in seen:
+                seen.add(j)
+                if j not in owner or augment(owner[j], seen):
+                    owner[j] = i
+                    return True
+        return False
+
+    return sum(augment(i, set()) for i in range(len(rows)))
+
+
+def hessenberg_charpoly(A: np.ndarray, overwrite: bool = False) -> np.ndarray:
+    """Coefficients of ``det(x I - A)`` for a batch of real matrices ``A`` (``(n, n) + batch``, the
+    matrix axes first): ``(n + 1,) + batch``, highest power first. Householder reduction to upper
+    Hessenberg form, then Hyman's recurrence on its leading principal minors, all in arrays over the
+    batch (several times cheaper than LAPACK's eigenvalues of many small matrices; the matrices
+    should be balanced, :func:`balance`). ``overwrite``: ``A`` (C-contiguous) may be destroyed."""
+    n, batch = A.shape[0], A.shape[2:]
+    H = (A if overwrite and A.flags.c_contiguous and A.dtype == float else np.array(A, dtype=float, order="C")
+         ).reshape(n, n, -1)
+    for k in range(n - 2):
+        x = H[k + 1:, k]
+        alpha = -np.copysign(np.sqrt((x * x).sum(axis=0)), x[0])
+        u = x.copy()
+        u[0] -= alpha
+        uu = (u * u).sum(axis=0)
+        bu = u * np.where(uu > 0, 2.0 / np.where(uu > 0, uu, 1.0), 0.0)
+        H[k + 1:] -= bu[:, None] * np.einsum("ib,ijb->jb", u, H[k + 1:])[None]
+        H[:, k + 1:] -= np.einsum("ijb,jb->ib", H[:, k + 1:], u)[:, None] * bu[None]
+    P = [np.ones((1, H.shape[2]))]                   # det(x I - H[:k, :k]), k = 0 .. n
+    for k in range(n):
+        new = np.zeros((k + 2, H.shape[2]))
+        new[:k + 1] += P[k]
+        new[1:] -= H[k, k] * P[k]
+        prod = np.ones(H.shape[2])
+        for i in range(k - 1, -1, -1):
+            prod = prod * H[i + 1, i]
+            new[k + 1 - i:] -= (H[i, k] * prod) * P[i]
+        P.append(new)
+    return P[n].reshape(n + 1, *batch)
+
+
 def horner(c: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Value and derivative at ``z`` of the polynomial with coefficients ``c`` (highest first, last axis)."""
     p = np.broadcast_to(c[..., 0], z.shape).astype(z.dtype)
@@ -88,16 +150,126 @@ def factor_pair(c: np.ndarray, z: np.ndarray, maxiter: int = 8) -> tuple[np.ndar
     return z, q, ok
 
 
-def slow_modes(a3: np.ndarray, a2: np.ndarray, a1: np.ndarray, a0: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The slow cluster's named values from its monic quartic x^4 + a3 x^3 + a2 x^2 + a1 x + a0
-    (batched): the real parts of the weave and the capsize and the split indicators ``split:weave``
-    and ``split:capsize`` (squared differences of the pair's roots, < 0 while complex), named by
-    the rule of :func:`pyvalidate.modes._classify_wcbm`.
+def monic_from_roots(roots: np.ndarray) -> np.ndarray:
+    """Coefficients of prod_j (x - roots[..., j]) for roots closed under conjugation: real,
+    ``(n + 1,) + batch``, highest power first along the *first* axis (the layout of :func:`divide`)."""
+    r = np.moveaxis(np.asarray(roots), -1, 0)
+    e = np.zeros((r.shape[0] + 1, *r.shape[1:]), dtype=complex)
+    e[0] = 1.0
+    for j in range(r.shape[0]):  # multiply by (x - r_j)
+        e[1:j + 2] -= r[j] * e[:j + 1]
+    return e.real
 
-    Real arithmetic throughout: Ferrari's resolvent cubic gives the two real quadratic factors, and
-    each factor's discriminant is the squared difference of its two roots, so no complex roots,
-    sorting or naming pass are needed."""
+
+def divide(c: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Quotient and remainder of the polynomials ``c`` (``(n + 1,) + batch``) by the monic
+    ``x^m + q[0] x^(m-1) + ... + q[m-1]`` (``q``: ``(m,) + batch``): synthetic division, coefficients
+    highest power first along the first axis (each a contiguous batch: cheap on many small ones)."""
+    m, n = q.shape[0], c.shape[0] - 1
+    r = np.array(c, dtype=float)
+    for i in range(n - m + 1):
+        r[i + 1:i + 1 + m] -= r[i] * q
+    return r[:n - m + 1], r[n - m + 1:]
+
+
+def _solve(M: list[list[np.ndarray]], r: list[np.ndarray]) -> list[np.ndarray]:
+    """Batched solution of the ``m x m`` systems ``M x = r`` (``m`` = 2 or 4; rows of arrays) by
+    Cramer's rule on 2 x 2 minors (Laplace expansion): no pivoting, no breakdown short of a singular
+    matrix. Newton's steps need only a few correct digits; the residuals set the final accuracy."""
+    if len(r) == 2:
+        (a, b), (c, d) = M
+        det = a * d - b * c
+        det = np.where(det == 0, np.inf, det)
+        return [(d * r[0] - b * r[1]) / det, (a * r[1] - c * r[0]) / det]
+    a = M
+    s = [a[0][i] * a[1][j] - a[1][i] * a[0][j] for i, j in _PAIRS]        # minors of rows 0, 1
+    c = [a[2][i] * a[3][j] - a[3][i] * a[2][j] for i, j in _PAIRS]        # minors of rows 2, 3
+    det = s[0] * c[5] - s[1] * c[4] + s[2] * c[3] + s[3] * c[2] - s[4] * c[1] + s[5] * c[0]
+    det = np.where(det == 0, np.inf, det)
+    # adjugate rows (Laplace expansion along rows 0-1 and 2-3) applied to r
+    x0 = ((a[1][1] * c[5] - a[1][2] * c[4] + a[1][3] * c[3]) * r[0]
+          - (a[0][1] * c[5] - a[0][2] * c[4] + a[0][3] * c[3]) * r[1]
+          + (a[3][1] * s[5] - a[3][2] * s[4] + a[3][3] * s[3]) * r[2]
+          - (a[2][1] * s[5] - a[2][2] * s[4] + a[2][3] * s[3]) * r[3])
+    x1 = (-(a[1][0] * c[5] - a[1][2] * c[2] + a[1][3] * c[1]) * r[0]
+          + (a[0][0] * c[5] - a[0][2] * c[2] + a[0][3] * c[1]) * r[1]
+          - (a[3][0] * s[5] - a[3][2] * s[2] + a[3][3] * s[1]) * r[2]
+          + (a[2][0] * s[5] - a[2][2] * s[2] + a[2][3] * s[1]) * r[3])
+    x2 = ((a[1][0] * c[4] - a[1][1] * c[2] + a[1][3] * c[0]) * r[0]
+          - (a[0][0] * c[4] - a[0][1] * c[2] + a[0][3] * c[0]) * r[1]
+          + (a[3][0] * s[4] - a[3][1] * s[2] + a[3][3] * s[0]) * r[2]
+          - (a[2][0] * s[4] - a[2][1] * s[2] + a[2][3] * s[0]) * r[3])
+    x3 = (-(a[1][0] * c[3] - a[1][1] * c[1] + a[1][2] * c[0]) * r[0]
+          + (a[0][0] * c[3] - a[0][1] * c[1] + a[0][2] * c[0]) * r[1]
+          - (a[3][0] * s[3] - a[3][1] * s[1] + a[3][2] * s[0]) * r[2]
+          + (a[2][0] * s[3] - a[2][1] * s[1] + a[2][2] * s[0]) * r[3])
+    return [x0 / det, x1 / det, x2 / det, x3 / det]
+
+
+_PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
+
+
+#: Largest relative Newton step after which :func:`factor` may stop on evidence of quadratic convergence.
+QUADRATIC_STOP = 1e-5
+
+
+def factor(c: np.ndarray, q: np.ndarray, maxiter: int = 8, rtol: float = 1e-9
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A monic factor ``x^m + q[0] x^(m-1) + ... + q[m-1]`` (``m`` = 2 or 4) of the monic polynomials
+    ``c`` (layout of :func:`divide`), by Newton's method from ``q`` (Bairstow's method generalised):
+    with ``c = Q D + R``, Newton on ``R(q) = 0``, whose Jacobian columns are
+    ``dR/dq_j = -(x^(m-1-j) D mod Q)``. It converges quadratically wherever the factor and its
+    cofactor have no common root, also through double roots inside the factor (splits of a pair).
+    Each problem stops at its own first step below ``rtol`` relative to its coefficients, or earlier
+    where two successive steps ``s0``, ``s1`` show quadratic convergence with a remaining error
+    ``s1^3 / s0^2`` (the next step's size) below ``rtol^(4/3)``.
+
+    Returns the factor ``q``, the quotient ``D`` (degree ``n - m``) and a flag per problem: True where
+    it stopped so within ``maxiter`` steps and everything is finite."""
+    m, batch = q.shape[0], q.shape[1:]
+    c2 = c.reshape(c.shape[0], -1)
+    q2 = np.array(q, dtype=float).reshape(m, -1)
+    step = np.full(q2.shape[1], np.nan)                  # the previous step (none yet)
+    done = np.zeros(q2.shape[1], dtype=bool)
+    idx = np.arange(q2.shape[1])
+    for _ in range(maxiter):
+        whole = idx.size == q2.shape[1]
+        cc, qq = (c2, q2) if whole else (c2[:, idx], q2[:, idx])
+        d = _newton_step(cc, qq)
+        qq = qq + d
+        s = np.max(np.abs(d), axis=0) / np.maximum(np.max(np.abs(qq), axis=0), 1e-300)
+        stop = (s < rtol) | ((s < QUADRATIC_STOP) & (s**3 < rtol ** (4 / 3) * step[idx] ** 2))
+        q2[:, idx], step[idx], done[idx] = qq, s, stop
+        idx = idx[~stop]
+        if idx.size == 0:
+            break
+    D, _ = divide(c2, q2)
+    ok = done & np.isfinite(q2).all(axis=0)
+    return q2.reshape(q.shape), D.reshape(D.shape[0], *batch), ok.reshape(batch)
+
+
+def _newton_step(c: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The Newton correction of the factor ``q`` of ``c`` (:func:`factor`)."""
+    m = q.shape[0]
+    D, R = divide(c, q)
+    P = divide(D, q)[1] if D.shape[0] > m else np.concatenate([np.zeros((m - D.shape[0], *D.shape[1:])), D])
+    cols = [P]                                  # x^j D mod Q, j = 0 .. m - 1
+    for _ in range(1, m):
+        P = np.concatenate([P[1:], np.zeros((1, *P.shape[1:]))]) - P[0] * q
+        cols.append(P)
+    M = [[cols[m - 1 - j][i] for j in range(m)] for i in range(m)]
+    return np.stack(_solve(M, [R[i] for i in range(m)]))
+
+
+def quartic_factors(a3: np.ndarray, a2: np.ndarray, a1: np.ndarray, a0: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The two real quadratic factors of the monic quartics x^4 + a3 x^3 + a2 x^2 + a1 x + a0
+    (batched), each as its centre ``c`` (half the sum of its roots: the real part of a complex pair)
+    and the squared difference ``d`` of its roots (< 0 for a complex pair): the factor is
+    ``(x - c)^2 - d / 4``. Returns ``c1, d1, c2, d2``.
+
+    Ferrari's method in real arithmetic: the largest real root of the resolvent cubic (closed form,
+    one Newton step) splits the depressed quartic into two real quadratics."""
     s = 0.25 * a3
     s2 = s * s
     p = a2 - 6.0 * s2
@@ -131,10 +303,19 @@ def slow_modes(a3: np.ndarray, a2: np.ndarray, a1: np.ndarray, a0: np.ndarray
     e1 = np.where(small, 0.5 * (p - bq), 0.5 * p + m + t)
     e2 = np.where(small, 0.5 * (p + bq), 0.5 * p + m - t)
     b2 = -b1
-    d1 = b1 * b1 - 4.0 * e1                       # squared root differences of the factors
-    d2 = b2 * b2 - 4.0 * e2
-    c1r = -0.5 * b1 - s                           # centres (real parts of complex roots)
-    c2r = -0.5 * b2 - s
+    return -0.5 * b1 - s, b1 * b1 - 4.0 * e1, -0.5 * b2 - s, b2 * b2 - 4.0 * e2
+
+
+def slow_modes(a3: np.ndarray, a2: np.ndarray, a1: np.ndarray, a0: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The slow cluster's named values from its monic quartic x^4 + a3 x^3 + a2 x^2 + a1 x + a0
+    (batched): the real parts of the weave and the capsize and the split indicators ``split:weave``
+    and ``split:capsize`` (squared differences of the pair's roots, < 0 while complex), named by
+    the rule of :func:`pyvalidate.modes._classify_wcbm`.
+
+    Real arithmetic throughout: the two real quadratic factors (:func:`quartic_factors`), each with
+    the squared difference of its two roots, so no complex roots, sorting or naming pass are needed."""
+    c1r, d1, c2r, d2 = quartic_factors(a3, a2, a1, a0)
     h1 = 0.5 * np.sqrt(np.abs(d1))
     h2 = 0.5 * np.sqrt(np.abs(d2))
     real1, real2 = d1 >= 0, d2 >= 0
