@@ -107,15 +107,10 @@ def _flatten(params: ParameterSet, n: int) -> ParameterSet:
 def _first_event(events: list[list[float]], at_start: np.ndarray, to_stable: bool, mode: str,
                  v_min: float, v_max: float) -> tuple[np.ndarray, np.ndarray]:
     """The lowest speed where ``mode`` becomes stable (``to_stable``) or unstable, with reasons."""
-    n = len(at_start)
-    value = np.full(n, np.nan)
-    reason = np.full(n, "", dtype=object)
-    for i in range(n):
-        if (at_start[i] <= 0) == to_stable:  # already so at the lowest speed
-            value[i] = v_min
-        elif events[i]:  # events alternate stable/unstable: the first one is the change
-            value[i] = min(events[i])
-        else:
-            state = "unstable" if to_stable else "stable"
-            reason[i] = f"{mode} {state} over the whole range {v_min:g} to {v_max:g} m/s"
+    first = np.array([min(e) if e else np.nan for e in events])   # events alternate stable/unstable
+    already = (np.asarray(at_start) <= 0) == to_stable             # already so at the lowest speed
+    value = np.where(already, v_min, first)
+    state = "unstable" if to_stable else "stable"
+    reason = np.where(np.isnan(value), f"{mode} {state} over the whole range {v_min:g} to {v_max:g} m/s",
+                      "").astype(object)
     return value, reason
