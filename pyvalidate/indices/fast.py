@@ -42,6 +42,10 @@ SLOPE_STEP = 1e-6
 #: Tolerance in piece coordinates of the events refined on the interpolants.
 INTERPOLANT_XTOL = 1e-12
 
+#: Brackets on the interpolants still open after this many Illinois iterations (where a named real
+#: part jumps at a mode exchange Illinois falls back to slow bisection) are refined by 8-section.
+SECTIONS = (8, 8)
+
 #: Half the distance in piece coordinates (or m/s) across which a real part is compared for a jump.
 JUMP_STEP = 1e-9
 
@@ -78,9 +82,9 @@ def _panels(truth: Truth, basis: Basis, n: int, modes: list[str], s: IndexSettin
     node = np.arange(n_panels)[:, None] * (n_nodes - 1) + np.arange(n_nodes)   # (panels, nodes) into speeds
     n_pieces = n * n_panels
     no = np.zeros(n_pieces, dtype=bool)
-    start_data = {k: v[:, node].reshape(n_pieces, n_nodes) for k, v in data.items()}
+    start = np.stack([v[:, node].reshape(n_pieces, n_nodes) for v in data.values()], axis=1)
     pieces = Pieces(np.repeat(np.arange(n), n_panels), np.tile(edges[:-1], n), np.tile(edges[1:], n),
-                    no, no.copy(), no.copy(), start_data)
+                    no, no.copy(), no.copy(), tuple(data), start)
     return pieces, at_zero, ambiguous
 
 
@@ -97,19 +101,20 @@ def _bisect_poor_pieces(pieces: Pieces, truth: Truth, basis: Basis, modes: list[
         if c.size == 0:
             break
         pieces.checked[c] = True
-        true_sw = truth.sweep(pieces.d[c], pieces.speed(c, check[0])[:, None])
-        np.logical_or.at(ambiguous, pieces.d[c], true_sw.ambiguous[:, 0])
-        estimate = pieces.real_at(basis, c, np.broadcast_to(check, (c.size, 1)), modes)
+        guess_data = pieces.data_at(basis, c, np.broadcast_to(check, (c.size, 1)))
+        true_data, amb = truth.values(pieces.d[c], pieces.speed(c, check[0])[:, None], modes, guess_data)
+        np.logical_or.at(ambiguous, pieces.d[c], amb[:, 0])
+        true_r, estimate = cluster_real(true_data, modes), cluster_real(guess_data, modes)
         bad = np.zeros(c.size, dtype=bool)
         at_nodes = pieces.real_at(basis, c, np.broadcast_to(nodes, (c.size, q)), modes)
         for x in modes:
-            true, guess = true_sw.real(x)[:, 0], estimate[x][:, 0]
+            true, guess = true_r[x][:, 0], estimate[x][:, 0]
             relevant = (np.minimum(true, guess) <= s.atol) | (at_nodes[x] <= s.atol).any(axis=-1)
             bad |= relevant & (np.abs(guess - true) > s.atol)
         if not bad.any():
             break
         c = c[bad]
-        pieces = pieces.cut(c, 0.5 * (pieces.a[c] + pieces.b[c]))
+        pieces = pieces.cut(c, 0.5 * (pieces.a[c] + pieces.b[c]), basis)
         ambiguous |= sample_fresh(pieces, truth, basis, modes)
     return pieces
 
@@ -148,7 +153,8 @@ def _bracket_events(pieces: Pieces, basis: Basis, modes: list[str], fine: int) -
     parts, crossings of two modes' real parts (kinks) and splits of pairs."""
     grid = np.linspace(0.0, 1.0, fine)
     L = basis.at(grid)                                          # (fine, nodes)
-    on_grid = cluster_real({k: v @ L.T for k, v in pieces.R.items()}, modes)
+    stacked = np.einsum("pkq,fq->kpf", pieces.R, L)
+    on_grid = cluster_real(dict(zip(pieces.keys, stacked, strict=True)), modes)
     kinds: list[Kind] = [(f"zero:{x}", lambda R, x=x: R[x]) for x in modes]
     kinds += [(f"kink:{p}:{q}", lambda R, p=p, q=q: R[p] - R[q]) for i, p in enumerate(modes)
               for q in modes[i + 1:]]
@@ -173,19 +179,24 @@ def _locate_events(br: _Brackets, truth: Truth, n: int, xtol: float
     sets ``br.s_event``; zero crossings then polished on true values to ``xtol``. The events of each
     kind per design, and every bracket's event speed."""
     events: dict[str, list[list[float]]] = {name: [[] for _ in range(n)] for name, _ in br.kinds}
-    s_event = illinois(br.value, br.grid[br.cell], br.grid[br.cell + 1], br.f_lo, br.f_hi, INTERPOLANT_XTOL)
+    s_event = illinois(br.value, br.grid[br.cell], br.grid[br.cell + 1], br.f_lo, br.f_hi, INTERPOLANT_XTOL,
+                       sections=SECTIONS)
     br.s_event = s_event
     p = br.pieces
     A, B, SM = p.a[br.piece], p.b[br.piece], p.sm[br.piece]
     v_event = map_to_speed(A, B, SM, s_event)
+    zero = [j for j, (name, _) in enumerate(br.kinds) if name.startswith("zero:")]
+    sel = np.nonzero(np.isin(br.kind, zero))[0]
+    if sel.size:  # the zero crossings of every mode at once
+        d = SLOPE_STEP
+        slope = (br.value(sel, s_event[sel] + d) - br.value(sel, s_event[sel] - d)) / (
+            2 * d * map_slope(A[sel], B[sel], SM[sel], s_event[sel]))
+        seed = {k: x[:, 0] for k, x in p.data_at(br.basis, br.piece[sel], s_event[sel, None]).items()}
+        mode = np.array([br.kinds[j][0][5:] for j in br.kind[sel]])
+        v_event[sel] = polish(truth, p.d[br.piece[sel]], v_event[sel], slope, mode, A[sel], B[sel], xtol,
+                              seed)
     for j, (name, _) in enumerate(br.kinds):
         sel = np.nonzero(br.kind == j)[0]
-        if sel.size and name.startswith("zero:"):
-            d = SLOPE_STEP
-            slope = (br.value(sel, s_event[sel] + d) - br.value(sel, s_event[sel] - d)) / (
-                2 * d * map_slope(A[sel], B[sel], SM[sel], s_event[sel]))
-            v_event[sel] = polish(truth, p.d[br.piece[sel]], v_event[sel], slope, name[5:], A[sel], B[sel],
-                                  xtol)
         for i, v in zip(p.d[br.piece[sel]], v_event[sel], strict=True):
             events[name][i].append(float(v))
     return events, v_event

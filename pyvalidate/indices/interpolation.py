@@ -29,15 +29,23 @@ def bary_weights(x: np.ndarray) -> np.ndarray:
 def lagrange(nodes: np.ndarray, w: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Lagrange basis at points ``x`` (any shape): ``x.shape + (q,)`` (barycentric form)."""
     d = np.asarray(x)[..., None] - nodes
-    exact = d == 0
-    c = w / np.where(exact, 1.0, d)
-    c = np.where(exact.any(axis=-1, keepdims=True), exact.astype(float), c)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        c = w / d
+    if not np.isfinite(c).all():  # at a node: that node's function is 1, the others 0
+        exact = d == 0
+        c = np.where(exact.any(axis=-1, keepdims=True), exact.astype(float), c)
     return c / c.sum(axis=-1, keepdims=True)
 
 
 def map_to_speed(a: np.ndarray, b: np.ndarray, smooth: np.ndarray, sv: np.ndarray) -> np.ndarray:
     """Speed of piece coordinate ``sv`` in [0, 1]: linear, or smoothstep for cut pieces."""
     return a + (b - a) * np.where(smooth, 3 * sv**2 - 2 * sv**3, sv)
+
+
+def map_from_speed(a: np.ndarray, b: np.ndarray, smooth: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Piece coordinate of speed ``v``: the inverse of :func:`map_to_speed`."""
+    y = (v - a) / (b - a)
+    return np.where(smooth, 0.5 - np.sin(np.arcsin(np.clip(1.0 - 2.0 * y, -1.0, 1.0)) / 3.0), y)
 
 
 def map_slope(a: np.ndarray, b: np.ndarray, smooth: np.ndarray, sv: np.ndarray) -> np.ndarray:

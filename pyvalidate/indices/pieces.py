@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .interpolation import bary_weights, cluster_real, lagrange, lobatto01, map_to_speed, node_data
+from .interpolation import bary_weights, cluster_real, lagrange, lobatto01, map_from_speed, map_to_speed
 from .truth import Truth
 
 
@@ -33,7 +33,8 @@ class Basis:
 @dataclass
 class Pieces:
     """Speed pieces of all designs, sorted by (design, start): ``d`` owner, ``[a, b]`` speeds, ``sm``
-    smoothstep node mapping (pieces that end at a cut), real parts ``R[mode]`` at the nodes."""
+    smoothstep node mapping (pieces that end at a cut), and the node data ``R`` (``pieces x keys x
+    nodes``; ``keys`` name the interpolated coefficients, ``pyvalidate.indices.interpolation``)."""
 
     d: np.ndarray
     a: np.ndarray
@@ -41,10 +42,12 @@ class Pieces:
     sm: np.ndarray
     checked: np.ndarray
     fresh: np.ndarray
-    R: dict[str, np.ndarray]
+    keys: tuple[str, ...]
+    R: np.ndarray
 
-    def cut(self, rec: np.ndarray, at: np.ndarray) -> Pieces:
-        """Replace pieces ``rec`` (unique) by two, cut at speeds ``at``; the halves are to be sampled."""
+    def cut(self, rec: np.ndarray, at: np.ndarray, basis: Basis) -> Pieces:
+        """Replace pieces ``rec`` (unique) by two, cut at speeds ``at``; the halves are to be sampled, and
+        hold the parent's interpolant at their nodes meanwhile (the seeds of their true values)."""
         keep = np.ones(self.d.size, dtype=bool)
         keep[rec] = False
         d = np.concatenate([self.d[keep], self.d[rec], self.d[rec]])
@@ -54,32 +57,56 @@ class Pieces:
         sm = np.concatenate([self.sm[keep], ~k])
         checked = np.concatenate([self.checked[keep], k])
         fresh = np.concatenate([self.fresh[keep], ~k])
-        R = {x: np.concatenate([r[keep], np.zeros((2 * rec.size, r.shape[1]))]) for x, r in self.R.items()}
+        parent = np.concatenate([rec, rec])
+        vq = map_to_speed(a[-2 * rec.size:, None], b[-2 * rec.size:, None], True, basis.nodes)
+        sv = map_from_speed(self.a[parent, None], self.b[parent, None], self.sm[parent, None], vq)
+        guess = self._stacked_at(basis, parent, np.clip(sv, 0.0, 1.0))       # (2 rec, nodes, keys)
+        R = np.concatenate([self.R[keep], np.swapaxes(guess, 1, 2)])
         order = np.lexsort((a, d))
-        return Pieces(d[order], a[order], b[order], sm[order], checked[order], fresh[order],
-                       {x: r[order] for x, r in R.items()})
+        return Pieces(d[order], a[order], b[order], sm[order], checked[order], fresh[order], self.keys,
+                      R[order])
 
     def speed(self, idx: np.ndarray, sv: np.ndarray) -> np.ndarray:
         """Speeds of pieces ``idx`` at piece coordinates ``sv``."""
         return map_to_speed(self.a[idx], self.b[idx], self.sm[idx], sv)
 
+    def data(self, idx: np.ndarray) -> dict[str, np.ndarray]:
+        """The node data of pieces ``idx`` by key (``len(idx) x nodes``)."""
+        return {k: self.R[idx, j] for j, k in enumerate(self.keys)}
+
+    def _stacked_at(self, basis: Basis, idx: np.ndarray, sv: np.ndarray) -> np.ndarray:
+        """Interpolated node data of pieces ``idx`` at piece coordinates ``sv`` (``len(idx) x M``):
+        ``len(idx) x M x keys``, by the barycentric formula (one batched product for all keys)."""
+        dist = sv[..., None] - basis.nodes
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = basis.weights / dist                                       # (len(idx), M, nodes)
+        s = c.sum(axis=-1, keepdims=True)
+        if not np.isfinite(s).all():                  # at a node: that node's value
+            c = np.where(np.isfinite(s), c, (dist == 0).astype(float))
+            s = np.where(np.isfinite(s), s, 1.0)
+        return np.matmul(c, np.swapaxes(self.R[idx], 1, 2)) / s
+
+    def data_at(self, basis: Basis, idx: np.ndarray, sv: np.ndarray) -> dict[str, np.ndarray]:
+        """Interpolated node data of pieces ``idx`` at piece coordinates ``sv`` (``len(idx) x M``)."""
+        out = self._stacked_at(basis, idx, sv)
+        return {k: out[..., j] for j, k in enumerate(self.keys)}
+
     def real_at(self, basis: Basis, idx: np.ndarray, sv: np.ndarray, modes: list[str]
                 ) -> dict[str, np.ndarray]:
         """Interpolated real parts of pieces ``idx`` at piece coordinates ``sv`` (``len(idx) x M``)."""
-        L = basis.at(sv)                                         # (len(idx), M, Q)
-        return cluster_real({k: np.einsum("imq,iq->im", L, v[idx]) for k, v in self.R.items()}, modes)
+        return cluster_real(self.data_at(basis, idx, sv), modes)
 
 
 def sample_fresh(pieces: Pieces, truth: Truth, basis: Basis, modes: list[str]) -> np.ndarray:
-    """Fill the node data of the fresh pieces with true values; the designs whose modes could not be
-    named at some node."""
+    """Fill the node data of the fresh pieces with true values (started from the data they hold); the
+    designs whose modes could not be named at some node."""
     ambiguous = np.zeros(len(truth.flat), dtype=bool)
     f = np.nonzero(pieces.fresh)[0]
     if f.size:
         vq = map_to_speed(pieces.a[f, None], pieces.b[f, None], pieces.sm[f, None], basis.nodes)
-        sw = truth.sweep(pieces.d[f], vq)
-        np.logical_or.at(ambiguous, pieces.d[f], sw.ambiguous.any(axis=-1))
-        for k, v in node_data(sw, modes).items():
-            pieces.R[k][f] = v
+        data, amb = truth.values(pieces.d[f], vq, modes, pieces.data(f))
+        np.logical_or.at(ambiguous, pieces.d[f], amb.any(axis=-1))
+        for j, k in enumerate(pieces.keys):
+            pieces.R[f, j] = data[k]
         pieces.fresh[f] = False
     return ambiguous

@@ -1,5 +1,5 @@
 """The true values of the modes that the scans sample: named eigenvalues, or the characteristic
-polynomial where the model has one (``pyvalidate.charpoly``)."""
+polynomial where the model has one (``pyvalidate.charpoly``, ``factored``)."""
 
 from __future__ import annotations
 
@@ -7,23 +7,31 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..charpoly import factor_pair
+from ..charpoly import factor_pair, monic_from_roots
 from ..models import Model
 from ..modes import FAST_PAIR, ModalSweep, name_matrices, sweep
 from ..parameters import ParameterSet
+from .factored import SpeedPolynomial, clusters, follow, lag_seed
 from .interpolation import cluster_real, node_data
+
+#: Largest relative difference (to 1 + |value|) between the factored data and the named eigenvalues'
+#: at the speeds where both are computed; above it the design is evaluated by eigenvalues (the
+#: factored data agree to 2e-11, ``tests/test_charpoly.py``).
+VERIFY_RTOL = 1e-8
 
 
 @dataclass
 class Truth:
-    """True values of the modes: at the scan's nodes (the interpolated data), and the real part of
-    one mode at chosen (design, speed) points. From the eigenvalues, or from the characteristic
-    polynomial where the model has one (``pyvalidate.charpoly``): the WCBM's is the slow quartic,
-    exact in the speed; the CFA's sextic is the slow quartic times the wobble's quadratic."""
+    """True values of the modes: at the scan's nodes (the interpolated data), and at chosen (design,
+    speed) points. From the eigenvalues, or from the characteristic polynomial where the model has
+    one: the WCBM's is the slow quartic, exact in the speed; the CFA's sextic is the slow quartic
+    times the wobble's quadratic; the tire models' is exact in the speed and factored (``factored``)."""
 
     m: Model
     flat: ParameterSet
     _poly: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    _speed: SpeedPolynomial | None = None
+    _eig: np.ndarray | None = None          # designs of the factored path evaluated by eigenvalues
 
     def __post_init__(self) -> None:
         if self.m.state_polynomial is not None and not self.exact:
@@ -44,6 +52,12 @@ class Truth:
     def exact(self) -> bool:
         return self.m.characteristic is not None and self.m.n_states == 4
 
+    @property
+    def factored(self) -> bool:
+        """The tire models: a speed polynomial of the state matrices, camber lags and a wobble."""
+        return self._poly is not None and self.m.characteristic is None and "gammaR" in self.m.states \
+            and self.m.n_states == 12 and "wobble" in self.m.modes
+
     def _coefficients(self, di: np.ndarray, v: np.ndarray) -> np.ndarray:
         assert self.m.characteristic is not None
         c = self.m.characteristic(self.flat.take(di) if di.size != len(self.flat) else self.flat, v)
@@ -62,8 +76,50 @@ class Truth:
             return data, {x: start[x][:, 0] for x in modes}, np.zeros(n, dtype=bool)
         if self.m.characteristic is not None and self.m.n_states == 6 and "wobble" in self.m.modes:
             return self._factored_nodes(V, modes)
+        if self.factored and "wobble" in modes and V.size > 2:
+            assert self._poly is not None
+            self._speed = SpeedPolynomial.fit(self._poly, float(V[0]), float(V[-1]))
+            if self._speed is not None:
+                return self._tire_nodes(V, modes)
         sw = self.sweep(None, V)
         return node_data(sw, modes), {x: sw.real(x)[:, 0] for x in modes}, sw.ambiguous.any(axis=-1)
+
+    def _tire_nodes(self, V: np.ndarray, modes: list[str]
+                    ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], np.ndarray]:
+        """The tire models: named eigenvalues at ``V[0]`` (the seeds) and at one node in the widest gap
+        of the interpolation speeds (a check of the fit); the factors followed along ``V`` from the
+        first. Designs where a node does not settle, is not named as the clusters, or differs from the
+        eigenvalues at the two checked nodes are evaluated by eigenvalues at every node."""
+        assert self._speed is not None
+        fit = self._speed.speeds
+        gap = int(np.argmax(np.diff(fit)))
+        check = int(np.argmin(np.abs(V - 0.5 * (fit[gap] + fit[gap + 1]))))
+        sw = self.sweep(None, V[[0, check]])
+        ambiguous = sw.ambiguous.any(axis=-1)
+        known = node_data(sw, modes)
+        lags = sw.roots["tire-lag"][:, 0]
+        slow_lags = np.take_along_axis(lags, np.argsort(np.abs(lags.imag), axis=-1)[:, :2], axis=-1)
+        start = (np.stack([known[f"slow:{i}"][:, 0] for i in range(1, 5)]),
+                 np.stack([known[f"wobble:{i}"][:, 0] for i in range(1, 3)]), monic_from_roots(slow_lags)[1:])
+        rho = -V[None, :] * self._inv_sigma()[:, None]
+        (S, W, _), ok = follow(self._speed.at(None, V), V, start, rho)
+        data = {f"slow:{i}": S[i - 1] for i in range(1, 5)} | {f"wobble:{i}": W[i - 1] for i in range(1, 3)}
+        for j, node in enumerate((0, check)):
+            for k, x in known.items():
+                ok &= np.abs(data[k][:, node] - x[:, j]) <= VERIFY_RTOL * (1.0 + np.abs(x[:, j]))
+                data[k][:, node] = x[:, j]
+        self._eig = ~ok | ambiguous
+        bad = np.nonzero(self._eig & ~ambiguous)[0]
+        if bad.size:
+            swb = self.sweep(bad, V)
+            for k, x in node_data(swb, modes).items():
+                data[k][bad] = x
+            ambiguous[bad] = swb.ambiguous.any(axis=-1)
+        return data, {x: sw.real(x)[:, 0] for x in modes}, ambiguous
+
+    def _inv_sigma(self, di: np.ndarray | None = None) -> np.ndarray:
+        inv = 1.0 / np.broadcast_to(np.asarray(self.flat.sigma_gamma, dtype=float), (len(self.flat),))
+        return inv if di is None else inv[di]
 
     def _factored_nodes(self, V: np.ndarray, modes: list[str]
                         ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], np.ndarray]:
@@ -101,9 +157,44 @@ class Truth:
             ambiguous[bad] = sw.ambiguous.any(axis=-1)
         return data, {x: sw0.real(x)[:, 0] for x in modes}, ambiguous
 
-    def real(self, di: np.ndarray, v: np.ndarray, mode: str) -> np.ndarray:
-        """Real part of ``mode`` at one speed per point: ``v`` and ``di`` of shape ``(k,)``."""
+    def values(self, di: np.ndarray, v: np.ndarray, modes: list[str],
+               seed: dict[str, np.ndarray] | None = None) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        """True node data (the keys of the interpolated data) of designs ``di`` (``(k,)``) at speeds
+        ``v`` (``(k, S)``), and where the modes could not be named. The tire models' factors start from
+        ``seed`` (interpolated data of the same keys); points where they do not settle or are not
+        named as the clusters, and designs evaluated by eigenvalues at the nodes, use eigenvalues."""
         if self.exact:
-            c = self._coefficients(di, v[:, None])[:, 0]
-            return cluster_real({f"slow:{i}": c[:, i] for i in range(1, 5)}, [mode])[mode]
-        return self.sweep(di, v[:, None]).real(mode)[:, 0]
+            c = self._coefficients(di, v)
+            return {f"slow:{i}": c[..., i] for i in range(1, 5)}, np.zeros(v.shape, dtype=bool)
+        if self._speed is None or seed is None or self._eig is None:
+            sw = self.sweep(di, v)
+            return node_data(sw, modes), sw.ambiguous
+        S0 = np.stack([seed[f"slow:{i}"] for i in range(1, 5)])
+        W0 = np.stack([seed[f"wobble:{i}"] for i in range(1, 3)])
+        inv = self._inv_sigma(di)[:, None]
+        (S, W, _), ok = clusters(self._speed.at(di, v), (S0, W0, lag_seed(v, inv)), -v * inv)
+        data = {f"slow:{i}": S[i - 1] for i in range(1, 5)} | {f"wobble:{i}": W[i - 1] for i in range(1, 3)}
+        ambiguous = np.zeros(v.shape, dtype=bool)
+        ok &= ~self._eig[di][:, None]
+        bad = np.nonzero(~ok.all(axis=-1))[0]
+        if bad.size:
+            sw = self.sweep(di[bad], v[bad])
+            for k, x in node_data(sw, modes).items():
+                data[k][bad] = x
+            ambiguous[bad] = sw.ambiguous
+        return data, ambiguous
+
+    def real(self, di: np.ndarray, v: np.ndarray, mode: np.ndarray,
+             seed: dict[str, np.ndarray] | None = None) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Real part of ``mode`` (one name per point) at one speed per point (``v``, ``di``, ``mode`` of
+        shape ``(k,)``), and the data it came from (a seed for the next evaluation nearby; ``seed``
+        of shape ``(k,)``)."""
+        names = sorted(set(mode.tolist()))
+        modes = [*names, "wobble"] if "wobble" in self.m.modes and "wobble" not in names else names
+        data, _ = self.values(di, v[:, None], modes, None if seed is None else
+                              {k: x[:, None] for k, x in seed.items()})
+        real = cluster_real(data, names)
+        out = np.zeros(v.shape)
+        for x in names:
+            out = np.where(mode == x, real[x][:, 0], out)
+        return out, {k: x[:, 0] for k, x in data.items()}
