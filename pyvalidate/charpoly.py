@@ -167,8 +167,10 @@ def divide(c: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     highest power first along the first axis (each a contiguous batch: cheap on many small ones)."""
     m, n = q.shape[0], c.shape[0] - 1
     r = np.array(c, dtype=float)
+    t = np.empty(np.broadcast_shapes(q.shape, r.shape[1:]))
     for i in range(n - m + 1):
-        r[i + 1:i + 1 + m] -= r[i] * q
+        np.multiply(r[i], q, out=t)
+        r[i + 1:i + 1 + m] -= t
     return r[:n - m + 1], r[n - m + 1:]
 
 

@@ -6,7 +6,18 @@ import dataclasses
 import numpy as np
 import pytest
 
-from pyvalidate.charpoly import factor_pair, quadratic_matrix_det
+from pyvalidate.charpoly import (
+    _solve,
+    balance,
+    divide,
+    factor,
+    factor_pair,
+    hessenberg_charpoly,
+    monic_from_roots,
+    quadratic_matrix_det,
+    quartic_factors,
+    term_rank,
+)
 from pyvalidate.design import DORIA2019_TABLE2, apply_design
 from pyvalidate.indices import compute
 from pyvalidate.models import get_model
@@ -64,3 +75,126 @@ def test_factored_cfa_scan_equals_eigenvalue_scan():
         np.testing.assert_allclose(a[name], b[name], rtol=0, atol=SPEED_TOL)
     for name in ("A_weave", "A_capsize", "A_wobble", "SsA2", "SsA3"):
         np.testing.assert_allclose(a[name], b[name], rtol=AREA_RTOL)
+
+
+
+# --- the helpers of the tire models' factored characteristic polynomial ---------------------------
+
+HESSENBERG_RTOL = 1e-10  # coefficients relative to the largest term of their order (Householder + Hyman)
+FACTOR_RTOL = 1e-12      # a factor of a polynomial with separated clusters, relative to 1 + |coefficient|
+QUARTIC_TOL = 1e-9       # Ferrari's factors of a quartic against numpy's roots, relative to 1 + |root|
+SOLVE_RTOL = 1e-10       # Cramer's rule on well-conditioned 2 x 2 and 4 x 4 systems
+
+
+def test_monic_from_roots_and_divide_agree_with_numpy():
+    roots = np.array([-1.0, 2.5, -3 + 4j, -3 - 4j, 0.5 + 7j, 0.5 - 7j])
+    c = monic_from_roots(roots[None])[:, 0]
+    np.testing.assert_allclose(c, np.poly(roots).real, rtol=1e-14)
+    q = np.array([1.5, -2.0, 0.25])                              # x^3 + 1.5 x^2 - 2 x + 0.25
+    quot, rem = divide(c[:, None], q[:, None])
+    want_q, want_r = np.polydiv(c, [1.0, *q])
+    np.testing.assert_allclose(quot[:, 0], want_q, rtol=1e-12)
+    np.testing.assert_allclose(rem[:, 0], want_r[-3:], rtol=1e-12)
+
+
+@pytest.mark.parametrize("m", [2, 4])
+def test_small_solve_equals_lapack(m):
+    rng = np.random.default_rng(m)
+    M, r = rng.normal(size=(m, m, 50)) + 3 * np.eye(m)[..., None], rng.normal(size=(m, 50))
+    x = np.stack(_solve([[M[i, j] for j in range(m)] for i in range(m)], [r[i] for i in range(m)]))
+    want = np.linalg.solve(np.moveaxis(M, -1, 0), np.moveaxis(r, -1, 0)[..., None])[..., 0].T
+    np.testing.assert_allclose(x, want, rtol=SOLVE_RTOL, atol=SOLVE_RTOL)
+
+
+def test_hessenberg_charpoly_of_graded_matrices():
+    """Real matrices whose eigenvalues span 1/8 to 1000 (like the tire models'), exactly similar to a
+    block-diagonal one in a badly scaled basis (integer unit-triangular similarity, power-of-two
+    scaling: the matrices are exact in floating point): after balancing, every coefficient agrees
+    with the exact one to HESSENBERG_RTOL of the largest term of its order."""
+    rng = np.random.default_rng(3)
+    real = [-1, -2, -8, -40, -160, -800, -4000, -8000]          # eighths: -1/8 .. -1000
+    pairs = [(-16, 240), (-400, 2080)]                           # eighths: -2 +- 30i, -50 +- 260i
+    B = np.diag(np.array(real + [0] * 4, dtype=object))
+    for k, (a, b) in enumerate(pairs):
+        i = 8 + 2 * k
+        B[i:i + 2, i:i + 2] = [[a, b], [-b, a]]
+    ev = np.concatenate([real, *[[a + 1j * b, a - 1j * b] for a, b in pairs]]) / 8
+    A = []
+    for _ in range(20):
+        L = np.eye(12, dtype=int) + np.tril(rng.integers(-2, 3, (12, 12)), -1)
+        Linv = np.eye(12, dtype=object)                           # exact inverse of a unit triangle
+        for j in range(12):
+            for i in range(j + 1, 12):
+                Linv[i, j] = -sum(L[i, k] * Linv[k, j] for k in range(j, i))
+        D = 2.0 ** rng.integers(-6, 7, 12)
+        A.append((L.astype(object) @ B @ Linv).astype(float) / 8 * D[:, None] / D[None, :])
+    A = np.array(A)
+    d = balance(np.abs(A))
+    got = hessenberg_charpoly(np.moveaxis(A * d[:, None, :] / d[:, :, None], 0, -1))
+    want, scale = np.poly(ev).real, _largest_terms(ev)
+    assert np.max(np.abs(got - want[:, None]) / scale[:, None]) < HESSENBERG_RTOL
+
+
+def _largest_terms(roots):
+    """Per coefficient of prod (x - r_j), the size of its largest term (that of prod (x + |r_j|))."""
+    return np.poly(-np.abs(roots)).real
+
+
+def test_balance_keeps_the_spectrum_and_levels_rows_and_columns():
+    rng = np.random.default_rng(9)
+    A = rng.normal(size=(6, 6)) * np.outer(np.geomspace(1, 1e4, 6), np.geomspace(1e4, 1, 6))
+    d = balance(np.abs(A)[None], sweeps=20)[0]
+    B = A * d[None, :] / d[:, None]
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(B)), np.sort_complex(np.linalg.eigvals(A)),
+                               rtol=1e-9)
+    off = np.abs(B) * (1 - np.eye(6))
+    assert np.max(np.abs(np.log(off.sum(0) / off.sum(1)))) < np.log(1.5)
+
+
+def test_term_rank_bounds_the_rank():
+    assert term_rank(np.eye(4)) == 4
+    assert term_rank(np.ones((3, 5))) == 3
+    assert term_rank(np.array([[1, 1, 0], [1, 1, 0], [1, 1, 0]])) == 2   # rows share two columns
+    rng = np.random.default_rng(2)
+    for _ in range(20):
+        pattern = rng.random((8, 8)) < 0.25
+        assert np.linalg.matrix_rank(pattern * rng.normal(size=(8, 8))) <= term_rank(pattern)
+
+
+def test_factor_finds_quartic_and_quadratic_factors():
+    """Newton on a factor from a perturbed start: the slow quartic of a degree-12 polynomial (two
+    real roots and a pair, or a double root: the pair at its split), then a quadratic."""
+    far = [-3 + 40j, -3 - 40j, -60.0, -61.0, -80 + 260j, -80 - 260j, -30 + 90j, -30 - 90j]
+    for slow in ([0.5 + 2j, 0.5 - 2j, -1.0, -8.0], [0.7, 0.7, -1.0, -8.0]):
+        roots = np.array(slow + far)
+        c = monic_from_roots(roots[None])
+        want = monic_from_roots(roots[None, :4])[1:]
+        q, quot, ok = factor(c, want * (1 + 1e-3))
+        assert ok.all()
+        np.testing.assert_allclose(q, want, rtol=FACTOR_RTOL * 1e3 if slow[0] == slow[1] else FACTOR_RTOL,
+                                   atol=1e-9 if slow[0] == slow[1] else 0)
+        np.testing.assert_allclose(quot[:, 0], monic_from_roots(roots[None, 4:])[:, 0], rtol=1e-9)
+        w, _, ok = factor(quot, monic_from_roots(roots[None, 4:6])[1:] * 1.01)
+        assert ok.all()
+        np.testing.assert_allclose(w[:, 0], [6.0, 1609.0], rtol=FACTOR_RTOL)
+    _, _, ok = factor(c, want * 3.0, maxiter=1)             # one step from a poor start: not settled
+    assert not ok.any()
+    _, _, ok = factor(c, want * np.nan)
+    assert not ok.any()
+
+
+def test_quartic_factors_give_the_roots():
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        kind = rng.integers(3)
+        pair = [complex(rng.normal(), rng.uniform(0.1, 9)), 0j]
+        pair[1] = pair[0].conjugate()
+        other = (rng.normal(-3, 3, 2) + 0j).tolist() if kind < 2 else \
+            [complex(rng.normal(-2, 1), 3.0), complex(rng.normal(-2, 1), -3.0)]
+        roots = np.array((pair if kind > 0 else rng.normal(0, 3, 2).tolist()) + other)
+        roots[3] = roots[2].conjugate() if kind == 2 else roots[3]
+        c1, d1, c2, d2 = (x[0] for x in quartic_factors(*(np.array([x]) for x in np.poly(roots).real[1:])))
+        half = [np.sqrt(complex(d)) / 2 for d in (d1, d2)]
+        got = np.sort_complex(np.array([c1 + half[0], c1 - half[0], c2 + half[1], c2 - half[1]]))
+        want = np.sort_complex(roots)
+        assert np.max(np.abs(got - want) / (1 + np.abs(want))) < QUARTIC_TOL

@@ -132,29 +132,30 @@ def follow(c: np.ndarray, V: np.ndarray, start: Factors, rho: np.ndarray) -> tup
     Returns ``(S, W, L)`` (``(k, designs, len(V))``) and per design whether every node settled and
     was named as these clusters."""
     n = c.shape[1]
-    out = tuple(np.empty((x.shape[0], n, V.size)) for x in start)
+    out = tuple(np.empty((V.size, x.shape[0], n)) for x in start)        # node first: contiguous
+    c = np.moveaxis(c, -1, 0).copy()
+    rho = np.ascontiguousarray(rho.T)
     ok = np.ones(n, dtype=bool)
     for j in range(V.size):
         if j == 0:
             seed = start
-        elif j == 1:     # the lags' rate is proportional to the speed
-            r = V[1] / V[0]
-            seed = (out[0][..., 0], out[1][..., 0], out[2][..., 0] * np.array([[r], [r * r]]))
+        elif j == 1:     # the lags near their rate
+            seed = (out[0][0], out[1][0], np.stack([-2.0 * rho[1], rho[1] * rho[1]]))
         else:
             seed = tuple(_extrapolate(x, V, j) for x in out)
-        got, ok_j = clusters(c[..., j], seed, rho[:, j])
+        got, ok_j = clusters(c[j], seed, rho[j])
         for x, g in zip(out, got, strict=True):
-            x[..., j] = g
+            x[j] = g
         ok &= ok_j
-    return out, ok
+    return tuple(np.moveaxis(x, 0, -1) for x in out), ok
 
 
 def _extrapolate(x: np.ndarray, V: np.ndarray, j: int) -> np.ndarray:
-    """The value at ``V[j]`` of the polynomial through ``x`` at the (up to three) previous nodes."""
+    """The value at ``V[j]`` of the polynomial through ``x[i]`` at the (up to three) previous nodes."""
     k = min(j, 3)
     nodes = V[j - k:j]
     L = lagrange(nodes, bary_weights(nodes), np.array([V[j]]))[0]
-    return np.einsum("i,cni->cn", L, x[..., j - k:j])
+    return sum(w * x[j - k + i] for i, w in enumerate(L))
 
 
 def lag_seed(v: np.ndarray, inv_sigma: np.ndarray) -> np.ndarray:
