@@ -163,8 +163,6 @@ MAX_FUNCTION_LINES = 60
 SIZE_EXCEPTIONS: dict[str, str] = {
     "models/_generated.py": "generated code (derivations/linear_bicycle.py writes it)",
     "cli/crosscheck.py::add_commands": "argparse table (the cross-check commands' options)",
-    "charpoly.py::slow_modes": "closed-form math (Ferrari's solution of the quartic, written out)",
-    "cli/crosscheck.py::cmd_simulate": "being split on another branch",
 }
 
 
