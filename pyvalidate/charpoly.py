@@ -211,10 +211,6 @@ def _solve(M: list[list[np.ndarray]], r: list[np.ndarray]) -> list[np.ndarray]:
 _PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
 
 
-#: Largest relative Newton step after which :func:`factor` may stop on evidence of quadratic convergence.
-QUADRATIC_STOP = 1e-5
-
-
 def factor(c: np.ndarray, q: np.ndarray, maxiter: int = 8, rtol: float = 1e-9
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A monic factor ``x^m + q[0] x^(m-1) + ... + q[m-1]`` (``m`` = 2 or 4) of the monic polynomials
@@ -222,16 +218,14 @@ def factor(c: np.ndarray, q: np.ndarray, maxiter: int = 8, rtol: float = 1e-9
     with ``c = Q D + R``, Newton on ``R(q) = 0``, whose Jacobian columns are
     ``dR/dq_j = -(x^(m-1-j) D mod Q)``. It converges quadratically wherever the factor and its
     cofactor have no common root, also through double roots inside the factor (splits of a pair).
-    Each problem stops at its own first step below ``rtol`` relative to its coefficients, or earlier
-    where two successive steps ``s0``, ``s1`` show quadratic convergence with a remaining error
-    ``s1^3 / s0^2`` (the next step's size) below ``rtol^(4/3)``.
+    Each problem stops at its own first step below ``rtol`` relative to its coefficients (the error
+    after it is of the order of the step's square).
 
     Returns the factor ``q``, the quotient ``D`` (degree ``n - m``) and a flag per problem: True where
     it stopped so within ``maxiter`` steps and everything is finite."""
     m, batch = q.shape[0], q.shape[1:]
     c2 = c.reshape(c.shape[0], -1)
     q2 = np.array(q, dtype=float).reshape(m, -1)
-    step = np.full(q2.shape[1], np.nan)                  # the previous step (none yet)
     done = np.zeros(q2.shape[1], dtype=bool)
     idx = np.arange(q2.shape[1])
     for _ in range(maxiter):
@@ -239,9 +233,8 @@ def factor(c: np.ndarray, q: np.ndarray, maxiter: int = 8, rtol: float = 1e-9
         cc, qq = (c2, q2) if whole else (c2[:, idx], q2[:, idx])
         d = _newton_step(cc, qq)
         qq = qq + d
-        s = np.max(np.abs(d), axis=0) / np.maximum(np.max(np.abs(qq), axis=0), 1e-300)
-        stop = (s < rtol) | ((s < QUADRATIC_STOP) & (s**3 < rtol ** (4 / 3) * step[idx] ** 2))
-        q2[:, idx], step[idx], done[idx] = qq, s, stop
+        stop = np.max(np.abs(d), axis=0) < rtol * np.max(np.abs(qq), axis=0)
+        q2[:, idx], done[idx] = qq, stop
         idx = idx[~stop]
         if idx.size == 0:
             break

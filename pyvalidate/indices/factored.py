@@ -31,8 +31,8 @@ from ..charpoly import balance, factor, hessenberg_charpoly, quartic_factors, te
 from ..modes import FAST_PAIR
 from .interpolation import bary_weights, lagrange
 
-#: Largest degree in the speed for which the exact polynomial is used (more speeds would cost more
-#: than the eigenvalues they replace).
+#: Largest degree bound in the speed for which the polynomial is fitted; a model with a higher bound
+#: is evaluated by eigenvalues (its fit would need more speeds than the accuracy was measured for).
 MAX_SPEED_DEGREE = 12
 
 #: The squared root difference of a pair with |Im| = FAST_PAIR: the naming's threshold of fast pairs.
