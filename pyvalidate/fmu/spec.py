@@ -31,8 +31,9 @@ MODELS: dict[str, FMUSpec] = {
     spec.model_id: spec for spec in (
         FMUSpec("wcbm", "Pyvalidate.Wcbm"),
         FMUSpec("wcbm-cfa", "Pyvalidate.WcbmCfa", cs_max_step=2.5e-4),  # wobble ~66 rad/s
-        FMUSpec("full-hands-off", "Pyvalidate.FullHandsOff", cs_max_step=5e-5),  # tire lag -v/sigma_gamma
-        FMUSpec("full-hands-on", "Pyvalidate.FullHandsOn", cs_max_step=5e-5),
+        # camber lag -v/sigma_gamma: h |lambda| = 0.13 at 10 m/s, 1.3 at 100 m/s (RK4 is stable to 2.78)
+        FMUSpec("full-hands-off", "Pyvalidate.FullHandsOff", cs_max_step=1e-4),
+        FMUSpec("full-hands-on", "Pyvalidate.FullHandsOn", cs_max_step=1e-4),
     )
 }
 
