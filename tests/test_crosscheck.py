@@ -499,6 +499,21 @@ def test_the_parallel_crosscheck_gives_exactly_the_serial_result(fmus: dict[str,
     assert _same(_numbers(parallel), _numbers(serial))
 
 
+@pytest.mark.fmu
+def test_targets_on_one_fmu_do_not_share_what_their_maps_leave_alone(fmus: dict[str, Path],
+                                                                     tmp_path: Path) -> None:
+    """A map that does not send the wheelbase leaves the FMU's own; checked after a target that sets
+    it on the same FMU, it still is (each target has its own instance)."""
+    mp = _full_map(fmus["wcbm"], tmp_path)
+    mp.write_text(mp.read_text().replace('w = "w"\n', ""))
+    settings = cc.Settings(designs=1, speeds=(2.0, 5.0))
+    first, without_w = cc.Target("wcbm", str(fmus["wcbm"])), cc.Target("wcbm", str(fmus["wcbm"]), str(mp))
+    alone = cc.crosscheck([without_w], settings, workers=1).models[0]
+    after = cc.crosscheck([first, without_w], settings, workers=1).models[1]
+    assert any("w" in n.split(": ")[-1].split(", ") for n in alone.notes)  # the map leaves w alone
+    assert _same(_numbers(cc.CrosscheckReport([after])), _numbers(cc.CrosscheckReport([alone])))
+
+
 def _part(design: int, k: int, failed: str | None = None) -> CasePart:
     """Case ``k`` of a design with one check per phase (the eigenvalues in its case 0), each naming its
     phase, design and case; ``failed``: the phase in which it stopped (its check made, the later

@@ -87,17 +87,18 @@ class CasePart:
     failed: str | None = None    # the phase in which the FMU failed
     error: str | None = None
     seconds: float = 0.0
+    cpu_seconds: float = 0.0
 
 
 def check_case(job: CaseJob, sessions: Sessions) -> CasePart:
     """Every comparison of one case, the FMU taken from ``sessions`` (opened there on first use)."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     part = CasePart(job.design, job.speed, job.linearize)
     model = get_model(job.target.model, dict(job.target.variants))
     phase = PHASES[0]
     try:
         with blas_threads(1):  # the matrices are small (pyvalidate.threads)
-            session = sessions.get(job.target.fmu)
+            session = sessions.get(job.target, job.target.fmu)
             if job.linearize:
                 _eigenvalues(job, model, session, part)
             phase = "responses"
@@ -109,7 +110,7 @@ def check_case(job: CaseJob, sessions: Sessions) -> CasePart:
     except Exception as exc:  # an unforeseen failure of this model must not stop the others
         part.failed, part.error = phase, (f"{job.target.fmu}: unexpected {type(exc).__name__} while checking "
                                           f"{model.id}: {exc}")
-    part.seconds = time.perf_counter() - t0
+    part.seconds, part.cpu_seconds = time.perf_counter() - t0, time.process_time() - c0
     return part
 
 

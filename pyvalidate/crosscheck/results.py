@@ -165,7 +165,8 @@ class ModelCrosscheck:
     responses: list[ResponseTrace] = field(default_factory=list)
     identified: list[IdentifiedCase] = field(default_factory=list)
     cases: int = 0
-    seconds: float = 0.0
+    seconds: float = 0.0      # the time its checks took, in the processes that ran them (summed)
+    cpu_seconds: float = 0.0  # their CPU time (summed likewise)
 
     @property
     def passed(self) -> bool:

@@ -69,9 +69,9 @@ def crosscheck(targets: Sequence[Target], settings: Settings | None = None,
                progress: Callable[[str], None] | None = None, workers: int | None = None) -> CrosscheckReport:
     """Cross-check every target; one target's failure does not stop the others.
 
-    ``workers``: processes the designs are checked on (default: the CPUs available, as for the study;
-    at most one per design); 1 checks them in this process, one after another. The result is the
-    same for any number (the seconds aside).
+    ``workers``: processes the cases (a design at one speed of the responses) are checked on
+    (default: the CPUs available, as for the study; at most one per case); 1 checks them in this
+    process, one after another. The result is the same for any number (the seconds aside).
     """
     t0 = time.perf_counter()
     settings = settings or Settings()
@@ -128,7 +128,6 @@ def default_targets(models: Sequence[str] | None, fmu_dir: str | os.PathLike[str
     return targets, problems
 
 
-
 # ------------------------------------------------------------------ the plan
 @dataclass(frozen=True)
 class _Key:
@@ -173,6 +172,7 @@ class _Plan:
         res = self.result
         ordered = [parts[key] for key, _job in self.tasks()]
         res.seconds += sum(p.seconds for p in ordered)
+        res.cpu_seconds += sum(p.cpu_seconds for p in ordered)
         linearized = [p for p in ordered if p.linearized]
         for phase in PHASES if ordered else ():
             if phase == "responses":
@@ -197,7 +197,7 @@ class _Plan:
 def _plan(index: int, target: Target, settings: Settings) -> _Plan:
     """Read the FMU's description and the map, draw the designs, compute the engine's side of (a);
     a failure of the FMU here is the error of the model (nothing of it is checked)."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     model = get_model(target.model, dict(target.variants))
     plan = _Plan(index, ModelCrosscheck(model.id, str(target.fmu), target.map_file or "identity", settings,
                                         speeds=np.asarray(settings.speeds, dtype=float)))
@@ -214,7 +214,7 @@ def _plan(index: int, target: Target, settings: Settings) -> _Plan:
     except Exception as exc:  # an unforeseen failure of this model must not stop the others
         res.errors.append(f"{target.fmu}: unexpected {type(exc).__name__} while checking {model.id}: {exc}")
         plan.jobs = []
-    res.seconds = time.perf_counter() - t0
+    res.seconds, res.cpu_seconds = time.perf_counter() - t0, time.process_time() - c0
     return plan
 
 

@@ -4,14 +4,14 @@ An fmpy instance cannot be shared between processes, and opening an FMU (reading
 extracting its archive, loading its library) costs more than many of the simulations done with it.
 :class:`FMUSession` opens an FMU once for the process that checks it: a
 :class:`~pyvalidate.fmu.forced.PulseSimulator` for the time responses (a fresh instance per run) and,
-on first use, the linearizer the map calls for. :class:`Sessions` holds one session per FMU path.
+on first use, the linearizer the map calls for. :class:`Sessions` holds one session per target.
 :func:`simulate_mapped` is the simulation in the engine's terms (names, units, state order), shared
 with ``pyvalidate simulate``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Hashable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -56,15 +56,17 @@ class FMUSession:
 
 
 class Sessions:
-    """The FMUs this process has opened, by path; :meth:`close` closes them all."""
+    """The FMUs this process has opened, one session per target (its FMU, map and variants: the
+    parameters a map leaves alone keep their values in the linearizer's instance, so two targets
+    never share one); :meth:`close` closes them all."""
 
     def __init__(self) -> None:
-        self._open: dict[str, FMUSession] = {}
+        self._open: dict[Hashable, FMUSession] = {}
 
-    def get(self, path: str) -> FMUSession:
-        if path not in self._open:
-            self._open[path] = FMUSession(path)
-        return self._open[path]
+    def get(self, target: Hashable, path: str) -> FMUSession:
+        if target not in self._open:
+            self._open[target] = FMUSession(path)
+        return self._open[target]
 
     def close(self) -> None:
         while self._open:
