@@ -106,7 +106,7 @@ def _bisect_poor_pieces(pieces: Pieces, truth: Truth, basis: Basis, modes: list[
         np.logical_or.at(ambiguous, pieces.d[c], amb[:, 0])
         true_r, estimate = cluster_real(true_data, modes), cluster_real(guess_data, modes)
         bad = np.zeros(c.size, dtype=bool)
-        at_nodes = pieces.real_at(basis, c, np.broadcast_to(nodes, (c.size, q)), modes)
+        at_nodes = cluster_real(pieces.data(c), modes)                  # the interpolants at their nodes
         for x in modes:
             true, guess = true_r[x][:, 0], estimate[x][:, 0]
             relevant = (np.minimum(true, guess) <= s.atol) | (at_nodes[x] <= s.atol).any(axis=-1)
