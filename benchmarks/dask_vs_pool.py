@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/dask_vs_pool.py [--samples 36864] [--models ...] [--rounds 3]
         [--backends 2 dask dask-stock]
+    .venv/bin/python benchmarks/dask_vs_pool.py --one-chunk MODEL [--rounds 3]
 
 Backends: ``N`` local processes (``--workers N``), ``dask`` the LocalCluster that
 ``--workers dask`` starts, ``dask-stock`` a LocalCluster with Dask's default settings
@@ -11,11 +12,18 @@ process, one after the other, so the load of a shared machine falls on all of th
 the ratios to the first backend are per round. The figures are not drawn (they do not depend
 on the backend).
 
-Columns: *evaluation* and *sensitivity* are the study's timings (``run.json``; the pool starts
-its processes inside the evaluation, a LocalCluster before it: *start-up*); *CPU* is the CPU
+Columns: *start-up*, *evaluation* and *sensitivity* are the study's timings (``run.json``; the
+pool starts its processes inside the evaluation, a LocalCluster before it, in *start-up*; a
+``dask-stock`` cluster is started before the study and has none); the last ratio is of the
+three together, the backend's share of the study. *CPU* is the CPU
 time of the whole process tree of the case (the study, its workers, Dask's scheduler and
 nannies), *faults* its minor page faults, both read from ``/proc`` (Linux only; empty
 elsewhere).
+
+``--one-chunk MODEL``: no Dask at all; one chunk of the default study (2048 designs) of MODEL,
+evaluated three times in a fresh process, with and without the ``MALLOC_TRIM_THRESHOLD_=65536``
+that Dask's nanny puts in its workers' environment (interleaved): CPU, system time and minor page
+faults per chunk (``getrusage``), the mechanism of the gap.
 """
 
 from __future__ import annotations
@@ -58,6 +66,42 @@ def main():
 if __name__ == "__main__":  # the Dask workers are spawned: they import this file
     main()
 """
+
+
+ONE_CHUNK = r"""
+import json, resource, sys, time
+from pyvalidate.sensitivity import saltelli_sample
+from pyvalidate.study import load_study
+from pyvalidate.study.run import evaluate_chunk
+model, reps = sys.argv[1], 3
+cfg = load_study()
+rows = saltelli_sample(cfg.parameters, cfg.base, cfg.seed)[:cfg.chunk_size]
+evaluate_chunk(model, cfg.parameter_names, rows[:64], cfg.v_max, cfg.indices, cfg.variants)  # imports, caches
+r0, c0 = resource.getrusage(resource.RUSAGE_SELF), time.process_time()
+for _ in range(reps):
+    evaluate_chunk(model, cfg.parameter_names, rows, cfg.v_max, cfg.indices, cfg.variants)
+r1 = resource.getrusage(resource.RUSAGE_SELF)
+print(json.dumps({"cpu": (time.process_time() - c0) / reps, "sys": (r1.ru_stime - r0.ru_stime) / reps,
+                  "faults": (r1.ru_minflt - r0.ru_minflt) / reps}))
+"""
+
+
+def one_chunk(model: str, rounds: int) -> None:
+    """One chunk of ``model`` in fresh processes, without and with Dask's MALLOC_TRIM_THRESHOLD_."""
+    print(f"one chunk of {model} (2048 designs), mean of 3 per process; "
+          f"started {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}")
+    print("| round | MALLOC_TRIM_THRESHOLD_ | load | CPU (s) | system (s) | faults (k) |")
+    print("|---:|---|---:|---:|---:|---:|", flush=True)
+    for i in range(1, rounds + 1):
+        for trim in (None, "65536"):
+            env = {k: v for k, v in os.environ.items() if k != "MALLOC_TRIM_THRESHOLD_"}
+            env |= {"MALLOC_TRIM_THRESHOLD_": trim} if trim else {}
+            load = os.getloadavg()[0]
+            out = subprocess.run([sys.executable, "-c", ONE_CHUNK, model], env=env, capture_output=True,
+                                 text=True, check=True).stdout
+            r = json.loads(out.strip().splitlines()[-1])
+            print(f"| {i} | {trim or 'not set'} | {load:.1f} | {r['cpu']:.2f} | {r['sys']:.2f} | "
+                  f"{r['faults'] / 1e3:.0f} |", flush=True)
 
 
 def _tree_usage(root: int, seen: dict[int, tuple[float, int]]) -> None:
@@ -108,10 +152,15 @@ def run_case(samples: int, models: list[str], backend: str) -> dict:
     return r
 
 
+def _backend_seconds(t: dict) -> float:
+    """The backend's share of the study: its start-up, the evaluation and the Sobol estimates."""
+    return t["evaluation_startup"] + t["evaluation"] + t["sensitivity"]
+
+
 def _row(r: dict, label: str, base: dict | None) -> str:
     t, tb = r["timings"], (base or r)["timings"]
     ratio = t["evaluation"] / tb["evaluation"]
-    both = (t["evaluation"] + t["sensitivity"]) / (tb["evaluation"] + tb["sensitivity"])
+    both = _backend_seconds(t) / _backend_seconds(tb)
     cpu = f"{r['cpu_s']:.1f}" if r["cpu_s"] is not None else ""
     faults = f"{r['faults'] / 1e3:.0f}" if r["faults"] is not None else ""
     return (f"| {r['round']} | {label} | {r['load']:.1f} | {t['evaluation_startup']:.1f} | "
@@ -128,13 +177,18 @@ def main() -> int:
     ap.add_argument("--backends", nargs="+", default=["2", "dask", "dask-stock"],
                     help="worker counts, 'dask', 'dask-stock'; ratios are to the first "
                     "(default: 2 dask dask-stock)")
+    ap.add_argument("--one-chunk", metavar="MODEL",
+                    help="only the malloc experiment on one chunk of MODEL (no Dask)")
     args = ap.parse_args()
+    if args.one_chunk:
+        one_chunk(args.one_chunk, args.rounds)
+        return 0
     print(f"{args.samples} designs requested; models {', '.join(args.models)}; "
           f"started {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}", flush=True)
     print("| round | backend | load | start-up (s) | evaluation (s) | sensitivity (s) | CPU (s) | faults (k) "
-          f"| evaluation / {args.backends[0]} | evaluation + sensitivity / {args.backends[0]} |")
+          f"| evaluation / {args.backends[0]} | start-up + evaluation + sensitivity / {args.backends[0]} |")
     print("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|", flush=True)
-    ratios: dict[str, list[float]] = {b: [] for b in args.backends[1:]}
+    ratios: dict[str, list[tuple[float, float]]] = {b: [] for b in args.backends[1:]}
     rows = []
     for i in range(1, args.rounds + 1):
         base = None
@@ -144,11 +198,15 @@ def main() -> int:
             base = base or r
             print(_row(r, b, base), flush=True)
             if r is not base:
-                ratios[b].append(r["timings"]["evaluation"] / base["timings"]["evaluation"])
+                t, tb = r["timings"], base["timings"]
+                ratios[b].append((t["evaluation"] / tb["evaluation"],
+                                  _backend_seconds(t) / _backend_seconds(tb)))
             rows.append(r)
     for b, rs in ratios.items():
-        print(f"evaluation {b} / {args.backends[0]}: median {statistics.median(rs):.2f} "
-              f"(rounds: {', '.join(f'{x:.2f}' for x in rs)})")
+        for j, what in enumerate(("evaluation", "start-up + evaluation + sensitivity")):
+            xs = [r[j] for r in rs]
+            print(f"{what}, {b} / {args.backends[0]}: median {statistics.median(xs):.2f} "
+                  f"(rounds: {', '.join(f'{x:.2f}' for x in xs)})")
     print(json.dumps(rows))
     return 0
 
