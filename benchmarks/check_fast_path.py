@@ -12,6 +12,11 @@ Designs with a mode exchange -- a named real part that jumps, because the slow r
 two modes within a few mm/s (seen on the hands-on model) -- are counted and compared separately:
 there the naming rule, not the scan, decides the indices, and a jump narrower than the grid step
 is seen by one side only.
+
+A design outside the tolerances is computed again on a grid 5x finer (``--step`` / 5): where the
+difference then shrinks about 25-fold (the trapezoidal rule's h²), it was the dense grid's own error
+(seen on tiny stable-range areas SsA3, 1e-4 m²/s³ over a few cm/s, where the largest real part has a
+kink), and where it stays, the fast scan's.
 """
 
 from __future__ import annotations
@@ -157,13 +162,20 @@ def main() -> None:
         if (jump | fast.exchange).any():
             print(f"  mode exchange flagged by the fast scan: {fast.exchange.sum()}, on the dense grid: "
                   f"{jump.sum()}, by both: {(jump & fast.exchange).sum()}")
-        _compare(fast, ref, named & ~jump, "designs without a mode exchange")
+        bad = _compare(fast, ref, named & ~jump, "designs without a mode exchange")
+        if bad.size:  # the dense grid's own error, or the fast scan's? The grid 5x finer decides.
+            fine, _, _ = dense(mid, params.take(bad), args.step / 5)
+            _compare({k: fast[k][bad] for k in INDEX_NAMES}, fine, np.ones(bad.size, dtype=bool),
+                     f"the {bad.size} designs outside SPEC, on a {args.step / 5:g} m/s grid")
         if (jump & named).any():
             _compare(fast, ref, named & jump, "designs with a mode exchange (reported, not in SPEC's check)")
 
 
-def _compare(fast, ref, keep: np.ndarray, title: str) -> None:
+def _compare(fast, ref, keep: np.ndarray, title: str) -> np.ndarray:
+    """Print the largest differences of ``fast`` from ``ref`` on the designs ``keep``; returns the
+    designs (indices into ``keep``) outside SPEC's tolerances in any index."""
     print(f"  {title}: {keep.sum()}")
+    outside = np.zeros(keep.size, dtype=bool)
     for k in INDEX_NAMES:
         a, b = fast[k][keep], ref[k][keep]
         if np.all(np.isnan(a)) and np.all(np.isnan(b)):
@@ -172,14 +184,17 @@ def _compare(fast, ref, keep: np.ndarray, title: str) -> None:
         ok = ~np.isnan(a) & ~np.isnan(b)
         if k.startswith(("v_", "Ssr")):
             err = np.abs(a - b)[ok]
+            outside[np.flatnonzero(keep)[ok]] |= np.abs(a - b)[ok] > SPEED_TOL
             bad = int(np.sum(err > SPEED_TOL))
             print(f"    {k:9s} max |diff| {err.max(initial=0):.2e} m/s; {bad} over {SPEED_TOL:g}; "
                   f"none in one only: {none_mismatch}")
         else:
             err = (np.abs(a - b) / np.maximum(np.abs(b), 1e-12))[ok]
+            outside[np.flatnonzero(keep)[ok]] |= err > AREA_RTOL
             bad = int(np.sum(err > AREA_RTOL))
             print(f"    {k:9s} max rel diff {err.max(initial=0):.2e}; {bad} over {AREA_RTOL:g}; "
                   f"none in one only: {none_mismatch}")
+    return np.flatnonzero(outside)
 
 
 if __name__ == "__main__":
