@@ -109,7 +109,8 @@ def _die_with_parent(main_pid: int) -> None:
 
 
 #: Dask settings of the LocalCluster ``--workers dask`` starts (measured in docs/performance.md,
-#: "Dask and the process pool"). Dask's nanny starts its workers with ``MALLOC_TRIM_THRESHOLD_=65536``; setting it
+#: "Dask and the process pool"). Dask's nanny starts its workers with
+#: ``MALLOC_TRIM_THRESHOLD_=65536``; setting it
 #: turns off glibc's adaptive mmap threshold, so every NumPy array over 128 KiB the engine makes
 #: is a fresh ``mmap`` to fault in and ``munmap`` (3-7x the page faults of the process pool,
 #: 20-80 % more CPU per chunk). The event loops of the workers, the scheduler and the nannies
