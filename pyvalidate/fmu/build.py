@@ -10,6 +10,8 @@ The pipeline, per model (see ``docs/fmu.md``)::
          (pyvalidate.fmu.c_expression), explicit algebraic variables are inlined,
          so that rumoca's c-ode target accepts the model)
       -> rumoca c-ode (the right-hand side in C) -> scope fix of its temporaries
+      -> hoist (pyvalidate.fmu.hoist: the parameter-only values into a cache filled per
+         parameter set, each linear system solved once per evaluation)
       -> model_meta.h + modelDescription.xml (generated) + fmi2_wrapper.c (generic)
       -> C compiler -> binaries/linux64/<id>.so
       -> zip (with sources/, so it is also a source FMU) -> <out>/<model id>.fmu
@@ -45,6 +47,7 @@ from .frontend import (
     source_files,
 )
 from .frontend import experiment as experiment_of
+from .hoist import hoist
 from .lowering import LoweredModel, lower
 from .manifest import (
     BUILD_FORMAT,
@@ -179,8 +182,6 @@ def _assemble(spec: FMUSpec, lowered: LoweredModel, experiment: dict[str, float]
     lowered_path = sources / "modelica" / "lowered" / f"{ident}.mo"
     lowered_path.parent.mkdir()
     model, header, c_file = generate_c(spec, lowered, lowered_path)
-    (sources / header.path).write_text(header.content)
-    (sources / c_file.path).write_text(fix_temporaries_scope(c_file.content))
     rhs, ny, np_ = parse_header(spec, header.content)
 
     # rumoca's p vector: the tunable parameters, the derived ones, then the inputs
@@ -195,6 +196,9 @@ def _assemble(spec: FMUSpec, lowered: LoweredModel, experiment: dict[str, float]
         raise FMUError(f"{spec.class_name}: rumoca's C layout (y {ny}, p {np_}) does not match "
                        f"{len(states)} states, {len(params)} parameters, {len(derived)} derived "
                        f"parameters and {len(inputs)} inputs")
+    hoisted = hoist(fix_temporaries_scope(c_file.content), header.content, rhs, n_tunable + len(derived), np_)
+    (sources / header.path).write_text(hoisted.header)
+    (sources / c_file.path).write_text(hoisted.c_source)
     x0 = [start_value(d, spec) for d in states]
     p0 = [start_value(d, spec) for d in params]
     u0 = [start_value(d, spec) for d in inputs]
@@ -205,7 +209,8 @@ def _assemble(spec: FMUSpec, lowered: LoweredModel, experiment: dict[str, float]
     guid = "{" + str(uuid.UUID(sha256_text(lowered.text + wrapper_digest() + repr(x0 + p0 + u0)
                                             + "".join(derived_c))[:32])) + "}"
     (sources / "model_meta.h").write_text(model_meta(spec, c_file.path.rsplit(".", 1)[0], rhs, guid,
-                                                       x0, p0, u0, derived_c))
+                                                       x0, p0, u0, derived_c,
+                                                       (hoisted.cache_function, hoisted.n_cache)))
     shutil.copy(WRAPPER_SOURCE, sources / "fmi2_wrapper.c")
     for mo in source_files(spec, package):  # the Modelica this FMU was built from
         shutil.copy(mo, sources / "modelica" / mo.name)

@@ -1,33 +1,33 @@
 /* pyvalidate: generic FMI 2.0 wrapper (Model Exchange and Co-Simulation).
  *
- * Wraps the right-hand side that rumoca's c-ode target generates,
- *     int MODEL_RHS(double t, const double *y, const double *p, double *dy),
+ * Wraps the right-hand side that rumoca's c-ode target generates, rewritten by
+ * pyvalidate.fmu.hoist to read its parameter-only values from a cache c,
+ *     int MODEL_RHS(double t, const double *y, const double *p, const double *c, double *dy),
  * which returns 0 on success. Everything model specific comes from the generated
  * header model_meta.h:
  *     MODEL_GUID, MODEL_RHS   the GUID and the right-hand-side function,
- *     NX, NP, ND, NU          numbers of states, tunable parameters, derived
- *                             parameters and inputs,
+ *     NX, NP, ND, NU, NC      numbers of states, tunable parameters, derived
+ *                             parameters, inputs and cached values,
  *     DEFAULT_X[NX]           start values of the states,
  *     DEFAULT_P[NP + ND + NU] start values of the parameters, (derived,) inputs,
  *     compute_derived(p)      sets the derived parameters p[NP .. NP+ND-1] from
  *                             the tunable ones,
+ *     MODEL_CACHE(p, c)       fills c from the parameters and derived parameters,
  *     CS_MAX_STEP             the largest Co-Simulation substep.
  * rumoca's p vector holds the tunable parameters, the derived parameters and the
- * inputs; the wrapper keeps it as one array and recomputes the derived part
- * before every evaluation of the right-hand side.
+ * inputs; the wrapper keeps it as one array, and recomputes the derived part and c
+ * before an evaluation when a parameter was set since (or after instantiate, reset).
  *
  * Value references:  0 .. NX-1             states
  *                    NX .. 2NX-1           derivatives of the states
  *                    2NX .. 2NX+NP-1       parameters (all tunable)
  *                    2NX+NP .. 2NX+NP+NU-1 inputs
  *
- * The model has no events, no discrete states and no outputs. All parameters
- * are tunable: the derived quantities are recomputed from them before every
- * evaluation. Co-Simulation integrates with the classical
- * fixed-step Runge-Kutta method (RK4), substeps of at most CS_MAX_STEP, inputs
- * held constant over a communication step. Directional derivatives are central
- * differences of the right-hand side (exact up to rounding for a model linear in
- * the perturbed variables, as the linear bicycle models are).
+ * No events, no discrete states, no outputs; all parameters are tunable. Co-Simulation
+ * integrates with the classical fixed-step Runge-Kutta method (RK4), substeps of at
+ * most CS_MAX_STEP, inputs held over a communication step. Directional derivatives
+ * are central differences of the right-hand side (exact up to rounding for a model
+ * linear in the perturbed variables, as the linear bicycle models are).
  */
 #include <math.h>
 #include <stdarg.h>
@@ -53,7 +53,9 @@ typedef struct {
     double x[NX];
     double dx[NX];
     double p[NP + ND + NU]; /* parameters, derived parameters, inputs: rumoca's p vector */
+    double c[NC > 0 ? NC : 1]; /* the right-hand side's parameter-only values */
     int dirty;         /* dx is stale */
+    int stale;         /* a parameter was set: the derived parameters and c are stale */
     fmi2Type type;
     fmi2Boolean logging;
     fmi2CallbackFunctions cb;
@@ -71,11 +73,19 @@ static void logmsg(Instance *m, fmi2Status status, const char *fmt, ...) {
                  status == fmi2OK ? "logAll" : "logStatusError", "%s", buf);
 }
 
+/* The derived parameters and the cache, if a parameter was set since they were computed. */
+static void update_parameters(Instance *m) {
+    if (!m->stale) return;
+    compute_derived(m->p);
+    MODEL_CACHE(m->p, m->c);
+    m->stale = 0;
+}
+
 /* Evaluate the derivatives if anything they depend on changed. */
 static fmi2Status evaluate(Instance *m) {
     if (!m->dirty) return fmi2OK;
-    compute_derived(m->p);
-    if (MODEL_RHS(m->time, m->x, m->p, m->dx) != 0) {
+    update_parameters(m);
+    if (MODEL_RHS(m->time, m->x, m->p, m->c, m->dx) != 0) {
         logmsg(m, fmi2Error, "right-hand side failed at t = %g (singular mass matrix?)", m->time);
         return fmi2Error;
     }
@@ -93,6 +103,7 @@ static double *slot(Instance *m, fmi2ValueReference vr) {
 }
 
 static int is_derivative(fmi2ValueReference vr) { return vr >= VR_DX && vr < VR_P; }
+static int is_parameter(fmi2ValueReference vr) { return vr >= VR_P && vr < VR_U; }
 
 /* ------------------------------------------------------------------ common */
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
@@ -124,7 +135,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     strncpy(m->name, name ? name : "", sizeof m->name - 1);
     memcpy(m->x, DEFAULT_X, sizeof m->x);
     memcpy(m->p, DEFAULT_P, sizeof m->p);
-    m->dirty = 1;
+    m->dirty = m->stale = 1;
     return m;
 }
 
@@ -161,7 +172,7 @@ fmi2Status fmi2Reset(fmi2Component c) {
     m->time = 0.0;
     memcpy(m->x, DEFAULT_X, sizeof m->x);
     memcpy(m->p, DEFAULT_P, sizeof m->p);
-    m->dirty = 1;
+    m->dirty = m->stale = 1;
     return fmi2OK;
 }
 
@@ -188,36 +199,24 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
             return fmi2Error;
         }
         *r = value[i];
+        if (is_parameter(vr[i])) m->stale = 1;
     }
     m->dirty = 1;
     return fmi2OK;
 }
 
-/* The model has Real variables only. */
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
-    (void)c; (void)vr; (void)v;
-    return n ? fmi2Error : fmi2OK;
-}
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) {
-    (void)c; (void)vr; (void)v;
-    return n ? fmi2Error : fmi2OK;
-}
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) {
-    (void)c; (void)vr; (void)v;
-    return n ? fmi2Error : fmi2OK;
-}
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) {
-    (void)c; (void)vr; (void)v;
-    return n ? fmi2Error : fmi2OK;
-}
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) {
-    (void)c; (void)vr; (void)v;
-    return n ? fmi2Error : fmi2OK;
-}
-fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) {
-    (void)c; (void)vr; (void)v;
-    return n ? fmi2Error : fmi2OK;
-}
+/* The model has Real variables only: the calls of the other types succeed for zero variables. */
+#define NO_VARIABLES(function, type)                                                          \
+    fmi2Status function(fmi2Component c, const fmi2ValueReference vr[], size_t n, type v[]) { \
+        (void)c; (void)vr; (void)v;                                                           \
+        return n ? fmi2Error : fmi2OK;                                                        \
+    }
+NO_VARIABLES(fmi2GetInteger, fmi2Integer)
+NO_VARIABLES(fmi2GetBoolean, fmi2Boolean)
+NO_VARIABLES(fmi2GetString, fmi2String)
+NO_VARIABLES(fmi2SetInteger, const fmi2Integer)
+NO_VARIABLES(fmi2SetBoolean, const fmi2Boolean)
+NO_VARIABLES(fmi2SetString, const fmi2String)
 
 /* ------------------------------------------- FMU state: a copy of the instance */
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
@@ -297,6 +296,7 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
     for (size_t j = 0; j < nKnown; j++) {
         *slot(&plus, vKnown[j]) += h * dvKnown[j];
         *slot(&minus, vKnown[j]) -= h * dvKnown[j];
+        if (is_parameter(vKnown[j])) plus.stale = minus.stale = 1;
     }
     plus.dirty = minus.dirty = 1;
     if (evaluate(&plus) != fmi2OK || evaluate(&minus) != fmi2OK) return fmi2Error;
@@ -393,19 +393,19 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real H, fmi2Boolean noSet
         logmsg(m, fmi2Error, "fmi2DoStep: negative step size %g", H);
         return fmi2Error;
     }
-    compute_derived(m->p);
+    update_parameters(m);
     int n = (int)ceil(H / CS_MAX_STEP - 1e-9);
     if (n < 1) n = 1;
     double h = H / n;
     for (int s = 0; s < n; s++) {
         double t0 = t + s * h;
-        if (MODEL_RHS(t0, m->x, m->p, k1)) goto fail;
+        if (MODEL_RHS(t0, m->x, m->p, m->c, k1)) goto fail;
         for (int i = 0; i < NX; i++) y[i] = m->x[i] + 0.5 * h * k1[i];
-        if (MODEL_RHS(t0 + 0.5 * h, y, m->p, k2)) goto fail;
+        if (MODEL_RHS(t0 + 0.5 * h, y, m->p, m->c, k2)) goto fail;
         for (int i = 0; i < NX; i++) y[i] = m->x[i] + 0.5 * h * k2[i];
-        if (MODEL_RHS(t0 + 0.5 * h, y, m->p, k3)) goto fail;
+        if (MODEL_RHS(t0 + 0.5 * h, y, m->p, m->c, k3)) goto fail;
         for (int i = 0; i < NX; i++) y[i] = m->x[i] + h * k3[i];
-        if (MODEL_RHS(t0 + h, y, m->p, k4)) goto fail;
+        if (MODEL_RHS(t0 + h, y, m->p, m->c, k4)) goto fail;
         for (int i = 0; i < NX; i++) m->x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     }
     m->time = t + H;

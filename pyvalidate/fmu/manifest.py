@@ -14,14 +14,15 @@ from .spec import BuildResult
 
 #: Bump when the lowering, the generated C or the model description change in a
 #: way that makes old FMUs stale.
-BUILD_FORMAT = 1
+BUILD_FORMAT = 2
 
 MANIFEST_NAME = "manifest.json"
 WRAPPER_SOURCE = Path(__file__).with_name("fmi2_wrapper.c")
 
 #: The code that turns flat Modelica into an FMU: editing any of it makes every FMU stale.
 TOOLCHAIN_SOURCES = ("fmi2_wrapper.c", "flat.py", "lowering.py", "c_expression.py", "build.py", "frontend.py",
-                     "model_description.py", "toolchain.py", "archive.py", "spec.py")
+                     "hoist.py", "linear_solve.py", "model_description.py", "toolchain.py", "archive.py",
+                     "spec.py")
 
 
 def read_manifest(out: Path) -> dict:
