@@ -210,7 +210,8 @@ def _assemble(spec: FMUSpec, lowered: LoweredModel, experiment: dict[str, float]
                                             + "".join(derived_c))[:32])) + "}"
     (sources / "model_meta.h").write_text(model_meta(spec, c_file.path.rsplit(".", 1)[0], rhs, guid,
                                                        x0, p0, u0, derived_c,
-                                                       (hoisted.cache_function, hoisted.n_cache)))
+                                                       (hoisted.cache_function, hoisted.n_cache,
+                                                        hoisted.summary())))
     shutil.copy(WRAPPER_SOURCE, sources / "fmi2_wrapper.c")
     for mo in source_files(spec, package):  # the Modelica this FMU was built from
         shutil.copy(mo, sources / "modelica" / mo.name)

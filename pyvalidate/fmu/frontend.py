@@ -160,9 +160,9 @@ def parse_header(spec: FMUSpec, header: str) -> tuple[str, int, int]:
 
 
 def model_meta(spec: FMUSpec, stem: str, rhs: str, guid: str, x0: list[float], p0: list[float],
-                u0: list[float], derived_c: list[str], cache: tuple[str, int]) -> str:
+                u0: list[float], derived_c: list[str], cache: tuple[str, int, str]) -> str:
     """model_meta.h: sizes, start values, the function computing the derived parameters and the
-    right-hand side's cache (its function and length, :mod:`pyvalidate.fmu.hoist`)."""
+    right-hand side's cache (its function, length and what was moved, :mod:`pyvalidate.fmu.hoist`)."""
     def arr(values: list[float]) -> str:
         return "{" + ", ".join(repr(float(v)) for v in values) + "}" if values else "{0.0}"
 
@@ -173,7 +173,7 @@ def model_meta(spec: FMUSpec, stem: str, rhs: str, guid: str, x0: list[float], p
             f'#include <math.h>\n#include "{stem}.h"\n'
             f'#define MODEL_GUID "{guid}"\n#define MODEL_RHS {rhs}\n'
             f"#define NX {nx}\n#define NP {np_}\n#define ND {nd}\n#define NU {nu}\n"
-            f"#define MODEL_CACHE {cache[0]}\n#define NC {cache[1]}\n"
+            f"/* {cache[2]} */\n#define MODEL_CACHE {cache[0]}\n#define NC {cache[1]}\n"
             f"#define CS_MAX_STEP {spec.cs_max_step!r}\n"
             f"static const double DEFAULT_X[{max(nx, 1)}] = {arr(x0)};\n"
             f"static const double DEFAULT_P[{max(np_ + nd + nu, 1)}] = {arr(p0 + [0.0] * nd + u0)};\n"

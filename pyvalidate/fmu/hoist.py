@@ -78,6 +78,12 @@ class Hoisted:
     n_solves: int         # calls of rumoca's linear solver per call
     n_solves_left: int    # linear solves per call now
 
+    def summary(self) -> str:
+        """One line on what was moved (for the generated header)."""
+        return (f"{self.n_parameter_only} of the {self.n_statements} values of rumoca's right-hand side are "
+                f"parameter-only, {self.n_cache} distinct ones of them read from the cache; "
+                f"{self.n_solves} linear solves per call made {self.n_solves_left}")
+
 
 @dataclass
 class _Statement:

@@ -17,8 +17,8 @@ declarations and equations by :mod:`pyvalidate.fmu.flat`) and
    plain parameter of the lowered model and returns its binding, in dependency
    order, for the build to compile into C
    (:func:`pyvalidate.fmu.c_expression.to_c`): the FMU computes the
-   derived parameters from the tunable ones (the literal-bound parameters) before
-   every evaluation of the right-hand side. (Inlining them into the equations
+   derived parameters from the tunable ones (the literal-bound parameters) when
+   one of those was set, before the next evaluation. (Inlining them into the equations
    instead, textually, grows exponentially with the depth of the bindings: the
    arm kinematics of ``full-hands-on`` would become 63 MB of Modelica.)
 2. eliminates every algebraic variable that has an explicit defining equation
