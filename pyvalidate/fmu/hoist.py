@@ -12,11 +12,13 @@ same from one call to the next until a parameter changes.
 only literals, ``p[i]`` with ``i < n_param``, pure ``<math.h>`` functions and parameter-only values of
 the same block, and rewrites the C into
 
-* ``void <rhs>_parameter_cache(const double *p, double *c)``: the parameter-only statements, the same
-  expressions in the same order, storing in ``c`` those the rest of the right-hand side reads
-  (the wrapper runs it with ``compute_derived`` when a parameter was set);
+* ``void <rhs>_parameter_cache(const double *p, double *c)``: the parameter-only statements the rest
+  needs, the same expressions in the same order, storing in ``c`` those the rest of the right-hand
+  side reads, one slot per distinct expression (the wrapper runs it with ``compute_derived`` when a
+  parameter was set);
 * ``int <rhs>(time, y, p, c, out)``: the other statements unchanged, the parameter-only values they
-  read loaded from ``c`` (a literal or a plain ``p[i]`` stays as it is); the others are gone.
+  read loaded from ``c`` (a literal or a plain ``p[i]`` stays as it is); the others are gone. Its
+  linear solves are merged by :func:`pyvalidate.fmu.linear_solve.merge_solves`.
 
 Every value is computed by the same expression from the same operands, so the results are the same to
 the bit, as long as the compiler evaluates each C expression as written: no ``-ffast-math``, and no
