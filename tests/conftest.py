@@ -51,7 +51,14 @@ def _group(item: pytest.Item) -> str | None:
     return mark.args[0] if mark and mark.args else None
 
 
-def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    # the live derivations (minutes of sympy; their output is committed and hash-checked): only when
+    # asked for by name, ``-m derivation``
+    if "derivation" not in (config.option.markexpr or ""):
+        live = [i for i in items if i.get_closest_marker("derivation")]
+        if live:
+            config.hook.pytest_deselected(items=live)
+            items[:] = [i for i in items if not i.get_closest_marker("derivation")]
     for item in items:
         if FMU_FIXTURES & set(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.fmu)

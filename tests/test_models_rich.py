@@ -143,21 +143,49 @@ def test_full_model_regular_at_zero_speed() -> None:
     np.testing.assert_allclose(A[0], A[1], atol=1e-6)
 
 
+#: SHA-256 of the committed ``pyvalidate/models/_generated.py`` (``sha256sum``), the output of
+#: ``derivations/linear_bicycle.py`` at its recorded ``DERIVATION_SHA256``: a hand edit of the generated
+#: code fails. After regenerating, run the live derivation (``pytest -m derivation``: it compares the
+#: WCBM code it prints with the file) and record the new file's hash here.
+GENERATED_SHA256 = "4166a21cc6390703ce8f1c03963726275207653b0e8fe164256f0247101a65be"
+GENERATED = ROOT / "pyvalidate" / "models" / "_generated.py"
+
+
 def test_generated_code_is_from_the_committed_derivation() -> None:
     """``_generated.py`` records the SHA-256 of the script that printed it."""
     script = ROOT / "derivations" / "linear_bicycle.py"
     assert _generated.DERIVATION_SHA256 == hashlib.sha256(script.read_bytes()).hexdigest()
 
 
-@pytest.mark.slow
-def test_derivation_reproduces_meijaard_wcbm() -> None:
-    """The Kane derivation, run for the WCBM, gives Meijaard's M, C1, K0, K2 (App. A), ~15 s."""
+def test_generated_code_is_the_derivations_output_unedited() -> None:
+    """The committed generated code is the one the derivation printed (no hand edit since)."""
+    assert hashlib.sha256(GENERATED.read_bytes()).hexdigest() == GENERATED_SHA256, (
+        "pyvalidate/models/_generated.py changed: regenerate it with derivations/linear_bicycle.py, "
+        "run `pytest -m derivation`, then record its SHA-256 in GENERATED_SHA256")
+
+
+def _function_block(code: str, model: str) -> str:
+    """The generated code of one model: from its ``STATES_`` line to the next model's."""
+    start = code.index(f"\nSTATES_{model.replace('-', '_').upper()} = ")
+    end = code.find("\nSTATES_", start + 1)
+    return code[start:end if end >= 0 else len(code)].rstrip()
+
+
+@pytest.mark.derivation
+def test_derivation_reproduces_meijaard_wcbm_and_the_committed_code() -> None:
+    """The Kane derivation, run live for the WCBM (sympy, ~1 min; opt-in: ``pytest -m derivation``),
+    gives Meijaard's M, C1, K0, K2 (App. A), and prints exactly the WCBM code that is committed.
+
+    The default run relies on what this proves through the hashes: the script is the committed one
+    (``DERIVATION_SHA256``), the file is its unedited output (``GENERATED_SHA256``), and the printed
+    WCBM equals the hand-coded Meijaard engine (the next test)."""
     script = ROOT / "derivations" / "linear_bicycle.py"
     spec = importlib.util.spec_from_file_location("linear_bicycle", script)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     res = mod.derive("wcbm", verbose=False)
     assert mod.check_wcbm(res, verbose=False) < 1e-12
+    assert _function_block(mod.generate([res]), "wcbm") == _function_block(GENERATED.read_text(), "wcbm")
 
 
 def test_generated_wcbm_equals_meijaard_appendix_a() -> None:
