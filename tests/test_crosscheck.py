@@ -241,11 +241,9 @@ def test_fmu_eigenvalues_in_the_crosscheck_are_the_published_ones(default_wcbm: 
     np.testing.assert_allclose(got, np.sort_complex(PUBLISHED_EIG_5), rtol=0, atol=PUBLISHED_ATOL)
 
 
-@pytest.mark.fmu
-@pytest.mark.parametrize("model_id", [m for m in MODELS if m != "wcbm"])
-def test_other_models_pass(model_id: str, fmus: dict[str, Path]) -> None:
-    r = cc.crosscheck_model(cc.Target(model_id, str(fmus[model_id])), cc.Settings(designs=1))
-    assert r.passed, "\n".join(r.lines())
+# The other models' FMUs at Settings(designs=1) (1 Sobol design, every speed): the cross-check of
+# ``pyvalidate run --quick`` on the fixture's FMUs, which must pass for every model
+# (tests/test_run.py); on two processes, which give exactly the serial result (below).
 
 
 @pytest.mark.fmu
