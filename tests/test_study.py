@@ -8,10 +8,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import signal
-import subprocess
-import sys
-import time
 import tomllib
 from pathlib import Path
 
@@ -35,10 +31,6 @@ from pyvalidate.sensitivity import analyse_index, pearson, saltelli_sample, sobo
 from pyvalidate.study import base_size, default_study_path, load_study, parse_study, run_study
 
 REPO = Path(__file__).resolve().parent.parent
-#: how long a killed-study test waits for the study's first chunks before killing it anyway [s]: a cap
-#: only (the wait ends at the chunk it waits for); starting a process pool takes far more than the usual
-#: few seconds on a loaded machine (the tests themselves run in parallel, pytest-xdist)
-START_CAP = 300
 
 # --- SALib on the Ishigami function ------------------------------------------------------------
 
@@ -446,74 +438,26 @@ def test_the_study_maps_designs_with_its_wheel_scaling(small_config):
     assert not np.allclose(v_weave["fixed"], v_weave["rim"])
 
 
-@pytest.mark.slow
-def test_resume_after_kill_9_of_a_process_pool_run(reference_run, tmp_path):
-    """A real crash: the CLI on 2 worker processes, killed with SIGKILL after its first chunk."""
-    out = tmp_path / "killed"
-    script = ("import sys; from tests.test_study import run_cli; "
-              "sys.exit(run_cli(sys.argv[1:]))")
-    argv = ["study", "--models", "wcbm", "--samples", "288", "--chunk-size", "64", "--workers", "2",
-            "--out", str(out), "--json"]
-    proc = subprocess.Popen([sys.executable, "-c", script, *argv], cwd=REPO, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-    try:
-        deadline = time.monotonic() + START_CAP
-        while (time.monotonic() < deadline and proc.poll() is None
-               and not list((out / "chunks").glob("*.npz"))):
-            time.sleep(0.01)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
-    assert list((out / "chunks").glob("*.npz"))
-    resume = [x if x != "2" else "1" for x in argv]   # resumed in this process, 1 worker
-    assert run_cli([*resume, "--resume"]) == 0
-    _same_tables(reference_run.out, out)
+# A real crash (kill -9 of a study on 2 worker processes, then --resume): tests/test_study_faults.py,
+# which also checks that no worker outlives the killed study.
 
 
 @pytest.mark.slow
-def test_dask_local_cluster_gives_the_same_results(small_config, reference_run, tmp_path):
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
-                                  dashboard_address=":0") as cluster, distributed.Client(cluster) as client:
-        res = run_study(small_config, tmp_path, client=client, progress=False, figures=False)
-    assert res.backend["kind"] == "dask client" and res.chunks_computed == 5
-    _same_tables(reference_run.out, tmp_path)
-
-
-def _malloc_trim_threshold() -> str | None:
-    return os.environ.get("MALLOC_TRIM_THRESHOLD_")
-
-
-@pytest.mark.slow
-def test_the_local_cluster_of_workers_dask_gives_the_same_results(small_config, reference_run, tmp_path,
-                                                                  monkeypatch):
-    """The LocalCluster ``--workers dask`` starts (spawned worker processes, pyvalidate's Dask settings):
-    its workers run without Dask's MALLOC_TRIM_THRESHOLD_ (docs/performance.md, "Scaling")."""
-    pytest.importorskip("distributed")
-    from pyvalidate.study import make_backend
-
-    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
-    backend = make_backend(workers="dask")
-    try:
-        assert backend.description["kind"] == "dask LocalCluster"
-        assert set(backend.client.run(_malloc_trim_threshold).values()) == {None}
-        res = run_study(small_config, tmp_path, client=backend.client, progress=False, figures=False)
-    finally:
-        backend.close()
-    assert res.chunks_computed == 5
-    _same_tables(reference_run.out, tmp_path)
-
-
-@pytest.mark.slow
-def test_dask_scheduler_address_gives_the_same_results(small_config, reference_run, tmp_path):
+def test_a_dask_client_and_a_scheduler_address_give_the_same_results(small_config, reference_run, tmp_path):
+    """One in-process cluster, given to the study as a client and as a scheduler's address. The
+    LocalCluster of worker processes that ``--workers dask`` starts: the README tour's Dask study
+    (tests/test_readme.py), which must give the tables of the same study on one process."""
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                                   dashboard_address=":0") as cluster:
-        res = run_study(small_config, tmp_path, scheduler=cluster.scheduler_address, progress=False,
-                        figures=False)
-    assert res.backend["kind"].startswith("dask scheduler")
-    _same_tables(reference_run.out, tmp_path)
+        with distributed.Client(cluster) as client:
+            res = run_study(small_config, tmp_path / "client", client=client, progress=False, figures=False)
+        assert res.backend["kind"] == "dask client" and res.chunks_computed == 5
+        res = run_study(small_config, tmp_path / "address", scheduler=cluster.scheduler_address,
+                        progress=False, figures=False)
+        assert res.backend["kind"].startswith("dask scheduler") and res.chunks_computed == 5
+    _same_tables(reference_run.out, tmp_path / "client")
+    _same_tables(reference_run.out, tmp_path / "address")
 
 
 def _die() -> None:
