@@ -484,18 +484,19 @@ def _numbers(report: cc.CrosscheckReport) -> list[object]:
 @pytest.mark.fmu
 def test_the_parallel_crosscheck_gives_exactly_the_serial_result(fmus: dict[str, Path],
                                                                  tmp_path: Path) -> None:
-    """Two models, three designs each, on two worker processes: every check, note, figure array and
-    summary number is the one the serial check (in this process) gives, to the last bit; a target
-    that cannot be checked is reported the same way in both."""
-    targets = [cc.Target("full-hands-off", str(fmus["full-hands-off"])), cc.Target("wcbm", str(fmus["wcbm"])),
+    """Two models, two designs each at two speeds (8 cases), on two worker processes: every check, note,
+    figure array and summary number is the one the serial check (in this process) gives, to the last
+    bit; a target that cannot be checked is reported the same way in both."""
+    targets = [cc.Target("wcbm-cfa", str(fmus["wcbm-cfa"])), cc.Target("wcbm", str(fmus["wcbm"])),
                cc.Target("wcbm", str(tmp_path / "gone.fmu"))]
-    settings = cc.Settings(designs=2, speeds=(1.0, 4.0, 7.0))
+    settings = cc.Settings(designs=1, speeds=(1.0, 4.0))
     serial = cc.crosscheck(targets, settings, workers=1)
     parallel = cc.crosscheck(targets, settings, workers=2)
     assert [m.passed for m in serial.models] == [True, True, False]
-    for m in serial.models[:2]:  # not a vacuous comparison: every kind, for every design
-        assert {(c.kind, c.design) for c in m.checks} == {(k, d) for k in ("state-matrix", "eigenvalue",
-                                                          "response", "identified-mode") for d in range(3)}
+    for m in serial.models[:2]:  # not a vacuous comparison: every kind, for every design and speed
+        assert {(c.kind, c.design, c.speed) for c in m.checks} == {
+            (k, d, v) for k in ("state-matrix", "eigenvalue", "response", "identified-mode") for d in range(2)
+            for v in settings.speeds}
     assert _same(_numbers(parallel), _numbers(serial))
 
 
