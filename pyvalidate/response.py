@@ -22,7 +22,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import control
 import numpy as np
 
 from .errors import InputError
@@ -87,6 +86,8 @@ def simulate(model: str | Model, params: ParameterSet, speed: float, time: np.nd
     t = np.asarray(time, dtype=float)
     if t.ndim != 1 or t.size < 2 or np.any(np.diff(t) <= 0):
         raise InputError("time: must be at least two strictly increasing instants")
+    import control  # python-control (and the matplotlib it loads) on first use: ~1 s to import
+
     A, B = m.state_space(params, np.array([speed]))
     A, B = A.reshape(m.n_states, m.n_states), B.reshape(m.n_states, -1)
     sys = control.ss(A, B, np.eye(m.n_states), np.zeros((m.n_states, B.shape[1])))

@@ -1,8 +1,9 @@
 """Variance-based (Sobol) sensitivity and correlations of one index over a Saltelli sample.
 
-The only module that imports SALib. Sampling is SALib's scrambled Sobol sequence
-with Saltelli's cross-sampling for second-order terms (``SALib.sample.sobol``,
-``calc_second_order=True``); the estimators are SALib's ``analyze.sobol``
+The only module that imports SALib, in the functions that use it: SALib and scipy.stats take about
+2 s to import, which the processes that only evaluate designs (the study's workers) need not wait.
+Sampling is SALib's scrambled Sobol sequence with Saltelli's cross-sampling for second-order terms
+(``SALib.sample.sobol``, ``calc_second_order=True``); the estimators are SALib's ``analyze.sobol``
 (Saltelli 2002, Saltelli et al. 2010) with bootstrap confidence intervals.
 
 Rules for indices that are not defined everywhere (``docs/study.md``):
@@ -32,9 +33,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from SALib.analyze import sobol as salib_analyze
-from SALib.sample import sobol as salib_sample
-from scipy.stats import norm
 
 from .design import DesignParameter
 from .errors import InputError
@@ -65,6 +63,8 @@ def saltelli_sample(parameters: Sequence[DesignParameter], base: int, seed: int)
     """
     if base < 1 or base & (base - 1):
         raise InputError(f"base = {base}: the Saltelli base size must be a power of two")
+    from SALib.sample import sobol as salib_sample
+
     return salib_sample.sample(problem(parameters), base, calc_second_order=True, scramble=True, seed=seed)
 
 
@@ -105,6 +105,8 @@ def sobol_indices(parameters: Sequence[DesignParameter], Y: np.ndarray, num_resa
     The higher-order share ``1 - sum S1 - sum S2`` gets its confidence interval from
     the same bootstrap resamples as SALib's (same seed, same estimators).
     """
+    from SALib.analyze import sobol as salib_analyze
+
     prob = problem(parameters)
     D = len(parameters)
     Y = np.asarray(Y, dtype=float)
@@ -136,6 +138,9 @@ def _higher_order_conf(Y: np.ndarray, D: int, num_resamples: int, conf_level: fl
     ``sum_{j<k} BA_j AB_k = sum_k AB_k sum_{j<k} BA_j``, vectorised over resamples in
     blocks of ``block`` (memory ``N x block x D``).
     """
+    from SALib.analyze import sobol as salib_analyze
+    from scipy.stats import norm
+
     N = Y.size // (2 * D + 2)
     Yn = (Y - Y.mean()) / Y.std()  # SALib standardises the outputs first
     A, B, AB, BA = salib_analyze.separate_output_values(Yn, D, N, True)

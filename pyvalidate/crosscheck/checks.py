@@ -19,7 +19,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from ..errors import FMUError, ModeIdentificationError, PyvalidateError
 from ..fmu.description import FMUVariables
@@ -115,10 +114,18 @@ def check_case(job: CaseJob, sessions: Sessions) -> CasePart:
 
 
 # -------------------------------------------------------------- (a) eigenvalues
+def _pairing(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The pairing of least total cost (Hungarian; scipy.optimize, ~0.4 s to import, is loaded by the
+    first case checked, not by every command that imports the cross-check)."""
+    from scipy.optimize import linear_sum_assignment
+
+    return linear_sum_assignment(cost)
+
+
 def rel_eig_errors(fmu_ev: np.ndarray, eng_ev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Pair ``fmu_ev`` with ``eng_ev`` (Hungarian) and return (fmu paired in engine order, errors)."""
     cost = np.abs(eng_ev[:, None] - fmu_ev[None, :])
-    rows, cols = linear_sum_assignment(cost)
+    rows, cols = _pairing(cost)
     paired = np.full(eng_ev.shape, np.nan + 0j)
     paired[rows] = fmu_ev[cols]
     scale = np.maximum(np.abs(eng_ev), EIG_SCALE_FLOOR * np.max(np.abs(eng_ev)))
@@ -250,7 +257,7 @@ def _compare_identified(job: CaseJob, model: Model, v: float, ics: Sequence[dict
     lam, obs = observability(A, x0s, dt, real.samples, floor)
     roots = _engine_modes(model, job.params, v, lam, part.notes)
     case = IdentifiedCase(job.design, v, real.eigenvalues, roots, {})
-    rows, cols = linear_sum_assignment(np.abs(lam[:, None] - real.eigenvalues[None, :]))
+    rows, cols = _pairing(np.abs(lam[:, None] - real.eigenvalues[None, :]))
     partner = dict(zip(rows.tolist(), cols.tolist(), strict=True))
     scale_floor = EIG_SCALE_FLOOR * float(np.max(np.abs(lam)))
     for mode, rr in roots.items():

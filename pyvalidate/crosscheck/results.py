@@ -7,7 +7,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.stats import qmc
 
 from ..design import DORIA2019_TABLE2, apply_design
 from ..errors import InputError
@@ -81,6 +80,8 @@ def sobol_designs(n: int, seed: int = DEFAULT_SEED) -> ParameterSet:
     bench = ParameterSet.benchmark()
     if n == 0:
         return bench.replace(w=np.array([bench.w]))
+    from scipy.stats import qmc  # scipy.stats takes ~1 s to import: only the check that draws designs waits
+
     sampler = qmc.Sobol(d=len(DORIA2019_TABLE2), scramble=True, seed=seed)
     u = sampler.random_base2(max(0, math.ceil(math.log2(n))))[:n]  # a power of 2, then the first n
     x = qmc.scale(u, [d.low for d in DORIA2019_TABLE2], [d.high for d in DORIA2019_TABLE2])
