@@ -552,6 +552,11 @@ def test_parts_are_put_together_in_the_serial_order_up_to_the_first_failure(fail
     assert got.cases == (0 if failed == "eigenvalues" else 3 * 2)
 
 
+#: How long the Ctrl-C test waits for the pool's workers at most [s]: a cap only (the wait ends when they
+#: run); starting a pool takes seconds on a loaded machine (the tests themselves run in parallel).
+START_CAP = 300
+
+
 class _KillsItsWorker:
     """Unpickled in a worker process, it ends the process (as the OOM killer or kill -9 would)."""
 
@@ -571,21 +576,32 @@ def test_a_dead_worker_process_is_one_clear_error() -> None:
         run_jobs(tasks, workers=2)
 
 
+def _pool_workers(pid: int) -> int:
+    """The worker processes of the pool that process ``pid`` started: the children of its forkserver."""
+    import psutil
+
+    try:
+        servers = [c for c in psutil.Process(pid).children() if "forkserver" in " ".join(c.cmdline())]
+        return sum(len(server.children()) for server in servers)
+    except psutil.NoSuchProcess:
+        return 0
+
+
 @pytest.mark.slow
 @pytest.mark.fmu
 def test_ctrl_c_stops_a_parallel_crosscheck_with_one_line(fmus: dict[str, Path]) -> None:
-    """SIGINT to the command's process group (a terminal's Ctrl-C) while the workers check: exit 130,
-    one line on stderr after the progress, no traceback of the workers."""
-    argv = [sys.executable, "-m", "pyvalidate", "crosscheck", "--model", "full-hands-on", "--fmu",
-            str(fmus["full-hands-on"]), "--designs", "3", "--workers", "2"]
+    """SIGINT to the command's process group (a terminal's Ctrl-C) as soon as the two workers run (they
+    start checking at once: 27 cases wait): exit 130, one line on stderr after the progress, no
+    traceback of the workers."""
+    argv = [sys.executable, "-m", "pyvalidate", "crosscheck", "--model", "wcbm", "--fmu",
+            str(fmus["wcbm"]), "--designs", "8", "--workers", "2"]
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
     try:
-        assert proc.stderr is not None
-        for line in proc.stderr:  # the pool starts after this
-            if "on 2 processes" in line:
-                break
-        time.sleep(2.0)
+        deadline = time.monotonic() + START_CAP
+        while proc.poll() is None and _pool_workers(proc.pid) < 2 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert proc.poll() is None, "the cross-check ended before its workers were seen"
         os.killpg(proc.pid, signal.SIGINT)
         out, err = proc.communicate(timeout=120)
     finally:

@@ -113,6 +113,11 @@ def check_case(job: CaseJob, sessions: Sessions) -> CasePart:
     return part
 
 
+#: The modules a case loads on first use (python-control for the engine's responses, scipy.optimize for
+#: the pairing), which the pool's forkserver imports once for all its workers.
+FIRST_USE_IMPORTS = ("control", "scipy.optimize")
+
+
 # -------------------------------------------------------------- (a) eigenvalues
 def _pairing(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The pairing of least total cost (Hungarian; scipy.optimize, ~0.4 s to import, is loaded by the

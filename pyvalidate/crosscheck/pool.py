@@ -23,7 +23,7 @@ from typing import TypeVar
 
 from ..errors import InputError
 from ..study.backends import WorkerLost, _bounded, _die_with_parent, default_workers
-from .checks import CaseJob, CasePart, check_case
+from .checks import FIRST_USE_IMPORTS, CaseJob, CasePart, check_case
 from .session import Sessions
 
 __all__ = ["WorkerLost", "resolve_workers", "run_jobs"]
@@ -68,7 +68,7 @@ def _on_processes(tasks: Sequence[tuple[K, CaseJob]], n: int) -> Iterator[tuple[
     method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
     context = multiprocessing.get_context(method)
     if method == "forkserver":  # the workers fork from a server that imports the checks once
-        context.set_forkserver_preload(["__main__", __name__])
+        context.set_forkserver_preload(["__main__", __name__, *FIRST_USE_IMPORTS])
         with _ctrl_c(signal.SIG_IGN):  # the server, started now if not yet, and its children ignore it
             multiprocessing.forkserver.ensure_running()
     pool = ProcessPoolExecutor(max_workers=n, mp_context=context, initializer=_start_worker,
