@@ -5,6 +5,13 @@ every machine; locally each run draws new ones)."""
 import os
 from pathlib import Path
 
+# One OpenBLAS thread in every process of the tests (set before NumPy loads; the subprocesses, pool
+# workers and Dask workers inherit it): the tests' matrices are small, and two busy xdist workers
+# each running a 2-thread pool on 2 cores spend CPU on threads waiting for each other
+# (pyvalidate/threads.py; measured on tests/test_response.py, test_modes_models.py and
+# test_fmu_build.py: a third less CPU). An explicit OPENBLAS_NUM_THREADS is kept.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import matplotlib
 import pytest
 from filelock import FileLock

@@ -132,10 +132,17 @@ def test_era_on_the_engines_own_free_responses_finds_every_observable_root(model
 def test_blas_threads_restores_the_thread_count() -> None:
     from pyvalidate.threads import _openblas_handles
 
-    before = [get() for get, _ in _openblas_handles()]
-    with blas_threads(1):
-        assert all(get() == 1 for get, _ in _openblas_handles())
-    assert [get() for get, _ in _openblas_handles()] == before
+    handles = _openblas_handles()
+    original = [get() for get, _ in handles]
+    try:
+        for _, put in handles:  # not the 1 the block sets (the tests run on 1 thread: conftest.py)
+            put(2)
+        with blas_threads(1):
+            assert all(get() == 1 for get, _ in _openblas_handles())
+        assert all(get() == 2 for get, _ in _openblas_handles())
+    finally:
+        for (_, put), n in zip(handles, original, strict=True):
+            put(n)
 
 
 def test_observability_flags_a_mode_the_initial_conditions_do_not_excite() -> None:
