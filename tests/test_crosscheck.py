@@ -583,6 +583,10 @@ def test_a_dead_worker_process_is_one_clear_error() -> None:
         run_jobs(tasks, workers=2)
 
 
+def _terminal_ctrl_c() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _pool_workers(pid: int) -> int:
     """The worker processes of the pool that process ``pid`` started: the children of its forkserver."""
     import psutil
@@ -602,8 +606,10 @@ def test_ctrl_c_stops_a_parallel_crosscheck_with_one_line(fmus: dict[str, Path])
     traceback of the workers."""
     argv = [sys.executable, "-m", "pyvalidate", "crosscheck", "--model", "wcbm", "--fmu",
             str(fmus["wcbm"]), "--designs", "8", "--workers", "2"]
+    # Ctrl-C handled as in a terminal: a test run started in the background (``cmd &``) ignores SIGINT,
+    # and a Python started so keeps ignoring it, by design
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=_terminal_ctrl_c)
     try:
         deadline = time.monotonic() + START_CAP
         while proc.poll() is None and _pool_workers(proc.pid) < 2 and time.monotonic() < deadline:
