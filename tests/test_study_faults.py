@@ -21,6 +21,7 @@ import pytest
 
 from pyvalidate.cli import main
 from pyvalidate.study import RECORD, default_study_path, load_study, run_study
+from pyvalidate.study import report as study_report
 
 REPO = Path(__file__).resolve().parent.parent
 #: how long a killed-study test waits for the study's first chunks before killing it anyway [s]: a cap
@@ -31,6 +32,13 @@ SMALL = {"samples": 288, "models": ["wcbm"], "chunk_size": 64}
 ARGV = ["study", "--models", "wcbm", "--samples", "288", "--chunk-size", "64", "--json"]
 TABLES = ("designs-wcbm.csv", "sensitivity.json", "sensitivity.csv", "sensitivity-s2.csv",
           "variance-shares.csv", "correlation.json", "correlation.csv")
+
+
+@pytest.fixture(autouse=True)
+def _no_figures(monkeypatch):
+    """The studies of this file draw no figures (about 1.5 s a run): each test checks chunks, messages
+    and tables. A study's figures and report: tests/test_study.py, tests/test_run.py."""
+    monkeypatch.setattr(study_report, "draw_figures", lambda *_args, **_kwargs: [])
 
 
 def cli(capsys, *argv: str) -> tuple[int, str, str]:
