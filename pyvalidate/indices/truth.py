@@ -109,13 +109,18 @@ class Truth:
                 ok &= np.abs(data[k][:, node] - x[:, j]) <= VERIFY_RTOL * (1.0 + np.abs(x[:, j]))
                 data[k][:, node] = x[:, j]
         self._eig = ~ok | ambiguous
-        bad = np.nonzero(self._eig & ~ambiguous)[0]
-        if bad.size:
-            swb = self.sweep(bad, V)
-            for k, x in node_data(swb, modes).items():
-                data[k][bad] = x
-            ambiguous[bad] = swb.ambiguous.any(axis=-1)
+        self._by_eigenvalues(np.nonzero(self._eig & ~ambiguous)[0], V, modes, data, ambiguous)
         return data, {x: sw.real(x)[:, 0] for x in modes}, ambiguous
+
+    def _by_eigenvalues(self, bad: np.ndarray, V: np.ndarray, modes: list[str],
+                        data: dict[str, np.ndarray], ambiguous: np.ndarray) -> None:
+        """The node data and ambiguity of the designs ``bad`` from eigenvalues at ``V`` (in place):
+        the fallback of the factored paths."""
+        if bad.size:
+            sw = self.sweep(bad, V)
+            for k, x in node_data(sw, modes).items():
+                data[k][bad] = x
+            ambiguous[bad] = sw.ambiguous.any(axis=-1)
 
     def _inv_sigma(self, di: np.ndarray | None = None) -> np.ndarray:
         inv = 1.0 / np.broadcast_to(np.asarray(self.flat.sigma_gamma, dtype=float), (len(self.flat),))
@@ -149,12 +154,7 @@ class Truth:
         ok &= ((slow["split:weave"] > -4 * fast**2) & (slow["split:capsize"] > -4 * fast**2)).all(axis=-1)
         data = {k: x for k, x in data.items() if k.startswith("slow") or "wobble" in modes}
         ambiguous = sw0.ambiguous[:, 0].copy()
-        bad = np.nonzero(~ok & ~ambiguous)[0]
-        if bad.size:
-            sw = self.sweep(bad, V)
-            for k, x in node_data(sw, modes).items():
-                data[k][bad] = x
-            ambiguous[bad] = sw.ambiguous.any(axis=-1)
+        self._by_eigenvalues(np.nonzero(~ok & ~ambiguous)[0], V, modes, data, ambiguous)
         return data, {x: sw0.real(x)[:, 0] for x in modes}, ambiguous
 
     def values(self, di: np.ndarray, v: np.ndarray, modes: list[str],
