@@ -20,6 +20,7 @@ import time
 import zipfile
 from pathlib import Path
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -426,20 +427,20 @@ def test_faults_of_the_users_fmu_are_bad_input_exit_2(fault: str, fmus: dict[str
 @pytest.mark.fmu
 def test_a_solver_failure_is_reported_and_the_other_models_still_checked(
         fmus: dict[str, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    import fmpy
+    from pyvalidate.fmu import forced
 
     good = str(fmus["wcbm"])
     flaky = tmp_path / "flaky.fmu"
     shutil.copy(good, flaky)
-    real = fmpy.simulate_fmu
+    real = forced.simulate_model_exchange  # Model Exchange with the C right-hand side (fmpy's loop)
 
-    def simulate_fmu(filename: str, **kwargs: object) -> object:
+    def simulate_model_exchange(fmu: Any, *args: object, **kwargs: object) -> object:
         # the FMU is simulated from its extracted folder, named after it (pyvalidate.fmu.instance)
-        if Path(filename).name.startswith("pyvalidate-fmu-flaky-"):
+        if Path(fmu.unzipDirectory).name.startswith("pyvalidate-fmu-flaky-"):
             raise RuntimeError("CVode error (code -1): mxstep steps taken before reaching tout")
-        return real(filename, **kwargs)
+        return real(fmu, *args, **kwargs)
 
-    monkeypatch.setattr(fmpy, "simulate_fmu", simulate_fmu)  # in this process: one worker
+    monkeypatch.setattr(forced, "simulate_model_exchange", simulate_model_exchange)  # one worker: here
     report = cc.crosscheck([cc.Target("wcbm", str(flaky)), cc.Target("wcbm", str(tmp_path / "gone.fmu")),
                             cc.Target("wcbm", good)], cc.Settings(designs=0, speeds=(5.0,)), workers=1)
     first, second, third = report.models

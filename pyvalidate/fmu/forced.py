@@ -7,7 +7,9 @@ and 0 elsewhere; :func:`simulate_pulses` gives fmpy the signal as a table with
 repeated time entries at the edges, which fmpy treats as input events:
 
 * Model Exchange (CVode): the integrator stops at each edge, the input switches
-  and CVode is restarted, so the right-hand side never sees a smoothed edge.
+  and CVode is restarted, so the right-hand side never sees a smoothed edge. Where it
+  applies, fmpy's loop runs with the right-hand side in C (:mod:`.model_exchange`, the
+  same numbers to the bit).
 * Co-Simulation: fmpy shortens the communication step to end at each edge (the
   FMU must declare ``canHandleVariableCommunicationStepSize``) and the FMU holds
   the input constant over a step, so the pulse is reproduced exactly.
@@ -31,10 +33,15 @@ from ..pulse import Pulse  # the same rectangular signal as the engine's
 from .description import FMUVariables, describe, one_line
 from .instance import ExtractedFMU
 from .linearize import SimulationResult
+from .model_exchange import rhs_library, supports
+from .model_exchange import simulate as simulate_model_exchange
 
 __all__ = ["FMUVariables", "Pulse", "PulseSimulator", "describe", "simulate_pulses"]
 
 FMIType = Literal["ModelExchange", "CoSimulation"]
+
+#: The environment variable that picks who runs Model Exchange (``auto`` or ``fmpy``; PulseSimulator)
+MODEL_EXCHANGE_ENV = "PYVALIDATE_MODEL_EXCHANGE"
 
 
 def _signal_table(inputs: Sequence[str], pulses: Sequence[Pulse], stop_time: float) -> np.ndarray | None:
@@ -62,12 +69,28 @@ class PulseSimulator:
     """Simulations of one FMU under pulses, as many as needed: its description read and its archive
     extracted once, the library of each interface loaded once (:meth:`ExtractedFMU.library`); every
     simulation runs on a fresh instance of that library (``fmi2Instantiate`` to ``fmi2FreeInstance``),
-    so no run sees the state another left. A context manager; :meth:`close` unloads and deletes."""
+    so no run sees the state another left. A context manager; :meth:`close` unloads and deletes.
 
-    def __init__(self, fmu: str | os.PathLike[str]) -> None:
+    Model Exchange runs go through :func:`pyvalidate.fmu.model_exchange.simulate` (fmpy's loop and
+    CVode, the right-hand side in C: the same results to the bit, about ten times faster) where that
+    covers the FMU and a C compiler is found, else through fmpy's ``simulate_fmu``;
+    ``model_exchange="fmpy"`` always uses fmpy's (default: the environment variable
+    ``PYVALIDATE_MODEL_EXCHANGE``, else ``"auto"``). :attr:`model_exchange` says which one runs."""
+
+    def __init__(self, fmu: str | os.PathLike[str], *,
+                 model_exchange: Literal["auto", "fmpy"] | None = None) -> None:
+        if model_exchange is None:
+            model_exchange = os.environ.get(MODEL_EXCHANGE_ENV) or "auto"  # type: ignore[assignment]
+        if model_exchange not in ("auto", "fmpy"):
+            raise FMUError(f"model_exchange = {model_exchange!r} (or ${MODEL_EXCHANGE_ENV}): "
+                           "must be 'auto' or 'fmpy'")
         self._extracted = ExtractedFMU(fmu, model_exchange=False)
         self.path = self._extracted.path
         self.info = FMUVariables.of(self.path, self._extracted.model_description)
+        fast = (model_exchange == "auto" and supports(self._extracted.model_description)
+                and rhs_library() is not None)
+        #: ``"c-rhs"`` (pyvalidate's loop, the right-hand side in C) or ``"fmpy"``: who runs Model Exchange
+        self.model_exchange: str = "c-rhs" if fast else "fmpy"
 
     def __enter__(self) -> PulseSimulator:
         return self
@@ -106,8 +129,14 @@ class PulseSimulator:
         except Exception as exc:
             raise FMUError(f"{self.path}: simulation ({fmi_type}) failed: {one_line(exc)}") from None
         try:
-            result = simulate_fmu(self._extracted.dir, model_description=self._extracted.model_description,
-                                  fmu_instance=lib, **kwargs)
+            if fmi_type == "ModelExchange" and self.model_exchange == "c-rhs":
+                result = simulate_model_exchange(
+                    lib, self._extracted.model_description, start_values=kwargs["start_values"],
+                    input_table=kwargs["input"], output=kwargs["output"], stop_time=stop_time,
+                    output_interval=output_interval, relative_tolerance=relative_tolerance)
+            else:
+                result = simulate_fmu(self._extracted.dir, fmu_instance=lib,
+                                      model_description=self._extracted.model_description, **kwargs)
         except Exception as exc:  # fmpy and the solver raise bare exceptions
             raise FMUError(f"{self.path}: simulation ({fmi_type}) failed: {one_line(exc)}") from None
         finally:

@@ -1,0 +1,116 @@
+"""Model Exchange with the right-hand side in C (pyvalidate.fmu.model_exchange) is fmpy's run to the bit.
+
+The module claims to make fmpy's calls in fmpy's order; the claim is checked where it matters, on the
+numbers: every sample of every state, for every FMU of the suite, free and under pulses (edges on and
+off the output grid, overlapping pulses on two inputs), against ``fmpy.simulate_fmu`` on the same FMU.
+Equality is exact (``numpy.array_equal``): one different operation anywhere would show.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from pyvalidate.fmu import model_exchange
+from pyvalidate.fmu.description import read_description
+from pyvalidate.fmu.forced import Pulse, PulseSimulator
+
+RTOL = 1e-11  # the cross-check's CVode tolerance (pyvalidate.crosscheck.results.CVODE_RTOL)
+
+
+def _cases(inputs: tuple[str, ...], states: tuple[str, ...]) -> list[tuple[dict[str, float], list[Pulse]]]:
+    first, last = inputs[0], inputs[-1]
+    return [
+        ({}, []),                                                   # at rest: stays at rest
+        ({states[0]: 0.01, states[1]: -0.02}, []),                   # a free response
+        ({}, [Pulse(first, 0.37, 0.1, 0.2)]),                        # edges on the output grid
+        ({states[0]: 0.01}, [Pulse(last, 13.1, 0.013, 0.117),        # edges off it, two inputs
+                             Pulse(first, -2.3, 0.05, 1.255)]),
+    ]
+
+
+@pytest.mark.parametrize("model", ["wcbm", "wcbm-cfa", "full-hands-off", "full-hands-on"])
+def test_c_rhs_run_is_fmpys_to_the_bit(fmus: dict[str, Path], model: str):
+    with PulseSimulator(fmus[model]) as fast, PulseSimulator(fmus[model], model_exchange="fmpy") as ref:
+        assert (fast.model_exchange, ref.model_exchange) == ("c-rhs", "fmpy")
+        for start, pulses in _cases(fast.info.inputs, fast.info.states):
+            kw = dict(start_values={"v": 4.5, **start}, pulses=pulses, stop_time=2.0, output_interval=0.01,
+                      fmi_type="ModelExchange", relative_tolerance=RTOL)
+            a, b = fast.simulate(**kw), ref.simulate(**kw)
+            assert np.array_equal(a.time, b.time)
+            assert np.array_equal(a.states, b.states), (model, start, pulses,
+                                                        np.max(np.abs(a.states - b.states)))
+            moved = np.max(np.abs(a.states)) > 0
+            assert moved == bool(start or pulses)  # the cases are not all at rest
+
+
+def test_the_default_experiments_tolerance_is_fmpys_when_none_is_given(fmus: dict[str, Path]):
+    with PulseSimulator(fmus["wcbm"]) as fast, PulseSimulator(fmus["wcbm"], model_exchange="fmpy") as ref:
+        kw = dict(start_values={"phi": 0.01}, stop_time=1.0, output_interval=0.01, fmi_type="ModelExchange")
+        assert np.array_equal(fast.simulate(**kw).states, ref.simulate(**kw).states)
+
+
+def test_supports_names_what_the_loop_covers(fmus: dict[str, Path]):
+    md = read_description(str(fmus["wcbm"]), model_exchange=True)
+    assert model_exchange.supports(md)
+
+    def changed(**kw: object) -> SimpleNamespace:
+        return SimpleNamespace(**{**{k: getattr(md, k) for k in (
+            "fmiVersion", "modelExchange", "numberOfEventIndicators", "numberOfContinuousStates",
+            "defaultExperiment", "modelVariables")}, **kw})
+
+    assert model_exchange.supports(changed())
+    assert not model_exchange.supports(changed(numberOfEventIndicators=1))  # state events: fmpy's
+    assert not model_exchange.supports(changed(fmiVersion="3.0"))
+    assert not model_exchange.supports(changed(modelExchange=None))
+    assert not model_exchange.supports(changed(defaultExperiment=SimpleNamespace(startTime="1.5",
+                                                                                  tolerance=None)))
+    boolean_input = SimpleNamespace(name="on", causality="input", type="Boolean", variability="discrete")
+    assert not model_exchange.supports(changed(modelVariables=[*md.modelVariables, boolean_input]))
+
+
+def test_without_a_compiler_fmpy_runs_it(fmus: dict[str, Path], tmp_path: Path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))  # nothing compiled there yet
+    monkeypatch.setattr(model_exchange, "find_compiler", lambda required: None)
+    model_exchange.rhs_library.cache_clear()
+    try:
+        assert model_exchange.rhs_library() is None
+        with PulseSimulator(fmus["wcbm"]) as sim:
+            assert sim.model_exchange == "fmpy"
+            res = sim.simulate(start_values={"phi": 0.01}, stop_time=0.5, output_interval=0.01)
+            assert res.states.shape == (51, len(sim.info.states))
+    finally:
+        model_exchange.rhs_library.cache_clear()
+    assert not list(tmp_path.iterdir())
+
+
+def test_the_library_is_compiled_once_into_the_cache(tmp_path: Path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    model_exchange.rhs_library.cache_clear()
+    try:
+        lib = model_exchange.rhs_library()
+        assert lib is not None
+        built = list((tmp_path / "pyvalidate").iterdir())
+        assert [p.suffix for p in built] == [".so"]  # the library only, no temporary left
+        stamp = built[0].stat().st_mtime_ns
+        model_exchange.rhs_library.cache_clear()
+        assert model_exchange.rhs_library() is not None
+        assert built[0].stat().st_mtime_ns == stamp  # found, not compiled again
+    finally:
+        model_exchange.rhs_library.cache_clear()
+
+
+def test_the_environment_picks_fmpy_and_a_wrong_value_is_named(fmus: dict[str, Path], monkeypatch):
+    from pyvalidate.errors import FMUError
+    from pyvalidate.fmu.forced import MODEL_EXCHANGE_ENV
+
+    monkeypatch.setenv(MODEL_EXCHANGE_ENV, "fmpy")
+    with PulseSimulator(fmus["wcbm"]) as sim:
+        assert sim.model_exchange == "fmpy"
+    monkeypatch.setenv(MODEL_EXCHANGE_ENV, "fast")
+    with pytest.raises(FMUError, match=r"model_exchange = 'fast' \(or \$PYVALIDATE_MODEL_EXCHANGE\): "
+                                       "must be 'auto' or 'fmpy'"):
+        PulseSimulator(fmus["wcbm"])
