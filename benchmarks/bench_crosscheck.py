@@ -13,7 +13,8 @@ parallel, serial, ... (``--repeat`` pairs), so each pair saw about the same load
 is printed with each run. Issue 15's target: the default check at most 15 s wall on 2 cores.
 
 ``--split`` instead runs the check once in this process, one case after another, and splits its
-CPU time: the FMU simulations (``fmpy.simulate_fmu``, by model and interface) and the rest (the
+CPU time: the FMU simulations (``fmpy.simulate_fmu``, and Model Exchange with the right-hand side in
+C, by model and interface) and the rest (the
 FMUs' opening outside it, the engine's responses, the Jacobians, the ERA, ...). It also runs the
 code of an older commit (``PYTHONPATH=<a checkout of it>``, with FMUs that commit built).
 """
@@ -70,6 +71,22 @@ def _split(args: argparse.Namespace) -> int:
             calls[key] += 1
 
     fmpy.simulate_fmu = simulate_fmu
+    try:  # Model Exchange with the right-hand side in C (since it exists) does not go through fmpy's
+        from pyvalidate.fmu import forced
+        real_me = forced.simulate_model_exchange
+
+        def simulate_me(fmu: object, *a: object, **kwargs: object) -> object:
+            name = Path(str(fmu.unzipDirectory)).name.removeprefix("pyvalidate-fmu-").rsplit("-", 1)[0]
+            c = time.process_time()
+            try:
+                return real_me(fmu, *a, **kwargs)
+            finally:
+                cpu[f"{name} ModelExchange (C rhs)"] += time.process_time() - c
+                calls[f"{name} ModelExchange (C rhs)"] += 1
+
+        forced.simulate_model_exchange = simulate_me
+    except (ImportError, AttributeError):
+        pass
     targets, _ = default_targets(args.models, args.fmu_dir, build=False)
     serial = {"workers": 1} if "workers" in inspect.signature(crosscheck).parameters else {}
     load, c0, t0 = os.getloadavg()[0], time.process_time(), time.perf_counter()
@@ -78,8 +95,8 @@ def _split(args: argparse.Namespace) -> int:
     print(f"serial check in this process: wall {wall:.1f} s, CPU {total:.1f} s, load average "
           f"{load:.1f} / {os.getloadavg()[0]:.1f}, passed {report.passed}")
     for key in sorted(cpu):
-        print(f"  fmpy.simulate_fmu {key:30s} {calls[key]:4d} runs {cpu[key]:7.1f} s")
-    print(f"  everything else {'':43s} {total - sum(cpu.values()):7.1f} s")
+        print(f"  {key:48s} {calls[key]:4d} runs {cpu[key]:7.1f} s")
+    print(f"  {'everything else':48s} {'':9s} {total - sum(cpu.values()):7.1f} s")
     return 0
 
 
