@@ -30,6 +30,7 @@ nav:
       - The FMU build: fmu.md
       - Validation: validation.md
   - The DOE study: study.md
+  - "Errors: bad input, hostile folders": errors.md
 
 plugins:
   - search
