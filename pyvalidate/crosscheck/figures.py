@@ -51,9 +51,9 @@ def crosscheck_eigenvalues(result: object, design: int = 0, axes: Sequence[Axes]
 
 
 def crosscheck_response(trace: object, ax: Axes | None = None, states: Sequence[str] | None = None,
-                        title: str | None = None) -> Axes:
+                        title: str | None = None, legend: bool = True) -> Axes:
     """A ``ResponseTrace``: the engine's states (lines) with the FMU's Model Exchange (dots) and
-    Co-Simulation (crosses) samples overlaid (every 10th sample)."""
+    Co-Simulation (crosses) samples overlaid (every 10th sample); ``legend``: draw the legend."""
     if ax is None:
         fig: Figure = plt.figure(figsize=(7.5, 3.8), layout="constrained")
         ax = fig.add_subplot()
@@ -72,7 +72,8 @@ def crosscheck_response(trace: object, ax: Axes | None = None, states: Sequence[
     ax.set_xlabel("time (s)")
     ax.set_ylabel("state (rad, rad/s, m/s)")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, ncol=2, loc="best")
+    if legend:
+        ax.legend(fontsize=7, ncol=2, loc="best")
     ax.set_title(title or f"{trace.experiment}, design {trace.design}, v = {trace.speed:g} m/s")
     return ax
 
@@ -136,9 +137,9 @@ def crosscheck_responses(traces: Sequence, axes: np.ndarray | None = None,
         axes = np.atleast_2d(fig.subplots(len(speeds), len(experiments), squeeze=False))
     for tr in traces:
         ax = axes[speeds.index(tr.speed), experiments.index(tr.experiment)]
+        # one legend, in the first panel (the same picture as hidden legends in the others, less work)
         crosscheck_response(tr, ax=ax, states=[s for s in states if s in tr.state_names],
-                            title=f"{tr.experiment}, v = {tr.speed:g} m/s")
-        ax.legend().set_visible(ax is axes[0, 0])
+                            title=f"{tr.experiment}, v = {tr.speed:g} m/s", legend=ax is axes[0, 0])
     if title:
         axes[0, 0].get_figure().suptitle(title)
     return axes
