@@ -26,7 +26,7 @@ from ..study.backends import WorkerLost, _bounded, _die_with_parent, default_wor
 from .checks import FIRST_USE_IMPORTS, CaseJob, CasePart, check_case
 from .session import Sessions
 
-__all__ = ["WorkerLost", "resolve_workers", "run_jobs"]
+__all__ = ["WorkerLost", "resolve_workers", "run_jobs", "warm_up"]
 
 K = TypeVar("K", bound=Hashable)
 
@@ -64,13 +64,27 @@ def _in_process(tasks: Sequence[tuple[K, CaseJob]]) -> Iterator[tuple[K, CasePar
         sessions.close()
 
 
-def _on_processes(tasks: Sequence[tuple[K, CaseJob]], n: int) -> Iterator[tuple[K, CasePart]]:
+def warm_up(workers: int | None) -> None:
+    """Start the workers' fork server now, if the check will run on processes (``workers`` > 1, or the
+    default on several CPUs): its imports (about 2 s) then overlap the planning in this process instead
+    of following it. Without a fork server (spawn), or for one worker, nothing."""
+    if resolve_workers(workers, 2) > 1:
+        _start_method()
+
+
+def _start_method() -> str:
+    """forkserver where the platform has it (started here, with the checks imported once), else spawn."""
     method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
-    context = multiprocessing.get_context(method)
     if method == "forkserver":  # the workers fork from a server that imports the checks once
-        context.set_forkserver_preload(["__main__", __name__, *FIRST_USE_IMPORTS])
+        multiprocessing.get_context(method).set_forkserver_preload(["__main__", __name__, *FIRST_USE_IMPORTS])
         with _ctrl_c(signal.SIG_IGN):  # the server, started now if not yet, and its children ignore it
             multiprocessing.forkserver.ensure_running()
+    return method
+
+
+def _on_processes(tasks: Sequence[tuple[K, CaseJob]], n: int) -> Iterator[tuple[K, CasePart]]:
+    method = _start_method()
+    context = multiprocessing.get_context(method)
     pool = ProcessPoolExecutor(max_workers=n, mp_context=context, initializer=_start_worker,
                                initargs=(os.getpid(),))
 

@@ -58,7 +58,7 @@ from ..parameters import ParameterSet
 from ..threads import blas_threads
 from .checks import PHASES, CaseJob, CasePart, identification_initial_conditions
 from .mapping import VariableMap, check_map, identity_map, load_map
-from .pool import resolve_workers, run_jobs
+from .pool import resolve_workers, run_jobs, warm_up
 from .results import EXPERIMENTS, CrosscheckReport, ModelCrosscheck, Settings, Target, sobol_designs
 from .session import fmu_pulses
 
@@ -76,6 +76,7 @@ def crosscheck(targets: Sequence[Target], settings: Settings | None = None,
     t0 = time.perf_counter()
     settings = settings or Settings()
     say = progress or (lambda _msg: None)
+    warm_up(workers)  # the workers' imports while the designs are planned here
     plans = [_plan(i, t, settings) for i, t in enumerate(targets)]
     tasks = [(job_key, job) for plan in plans for job_key, job in plan.tasks()]
     tasks.sort(key=lambda task: -task[1].A_eng.shape[-1])  # the largest models first: they take longest
