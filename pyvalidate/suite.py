@@ -19,6 +19,7 @@ from ._io import write_text_atomic
 from ._version import __version__
 from .crosscheck import Settings, crosscheck, default_targets
 from .crosscheck import write_report as write_crosscheck
+from .crosscheck.pool import warm_up
 from .errors import InputError
 from .indices import INDEX_NAMES, compute
 from .models import MODELS
@@ -42,6 +43,7 @@ def run_suite(out: Path, quick: bool = False, fmu_dir: Path = Path("fmus"),
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     timings: dict[str, float] = {}
+    warm_up(workers)  # the cross-check's worker server imports meanwhile
 
     # 1. the reference bicycle, every model: eigenvalues and indices
     params = ParameterSet.benchmark()
