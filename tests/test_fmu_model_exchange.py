@@ -104,13 +104,26 @@ def test_the_library_is_compiled_once_into_the_cache(tmp_path: Path, monkeypatch
 
 
 def test_the_environment_picks_fmpy_and_a_wrong_value_is_named(fmus: dict[str, Path], monkeypatch):
-    from pyvalidate.errors import FMUError
+    from pyvalidate.errors import InputError
     from pyvalidate.fmu.forced import MODEL_EXCHANGE_ENV
 
     monkeypatch.setenv(MODEL_EXCHANGE_ENV, "fmpy")
     with PulseSimulator(fmus["wcbm"]) as sim:
         assert sim.model_exchange == "fmpy"
     monkeypatch.setenv(MODEL_EXCHANGE_ENV, "fast")
-    with pytest.raises(FMUError, match=r"model_exchange = 'fast' \(or \$PYVALIDATE_MODEL_EXCHANGE\): "
+    with pytest.raises(InputError, match=r"model_exchange = 'fast' \(or \$PYVALIDATE_MODEL_EXCHANGE\): "
                                        "must be 'auto' or 'fmpy'"):
         PulseSimulator(fmus["wcbm"])
+
+
+def test_a_bad_environment_value_stops_the_crosscheck_before_any_work(fmus: dict[str, Path], monkeypatch,
+                                                                       capsys):
+    from pyvalidate.cli import main
+    from pyvalidate.fmu.forced import MODEL_EXCHANGE_ENV
+
+    monkeypatch.setenv(MODEL_EXCHANGE_ENV, "C")
+    code = main(["crosscheck", "--model", "wcbm", "--fmu", str(fmus["wcbm"]), "--designs", "0"])
+    captured = capsys.readouterr()
+    assert code == 2 and captured.out == ""
+    assert captured.err.strip().splitlines() == [
+        "pyvalidate: error: model_exchange = 'C' (or $PYVALIDATE_MODEL_EXCHANGE): must be 'auto' or 'fmpy'"]

@@ -28,7 +28,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ..errors import FMUError
+from ..errors import FMUError, InputError
 from ..pulse import Pulse  # the same rectangular signal as the engine's
 from .description import FMUVariables, describe, one_line
 from .instance import ExtractedFMU
@@ -36,7 +36,7 @@ from .linearize import SimulationResult
 from .model_exchange import rhs_library, supports
 from .model_exchange import simulate as simulate_model_exchange
 
-__all__ = ["FMUVariables", "Pulse", "PulseSimulator", "describe", "simulate_pulses"]
+__all__ = ["FMUVariables", "Pulse", "PulseSimulator", "describe", "model_exchange_setting", "simulate_pulses"]
 
 FMIType = Literal["ModelExchange", "CoSimulation"]
 
@@ -65,6 +65,16 @@ def _signal_table(inputs: Sequence[str], pulses: Sequence[Pulse], stop_time: flo
     return np.array(rows, dtype=[("time", np.float64), *((n, np.float64) for n in inputs)])
 
 
+def model_exchange_setting(value: str | None = None) -> Literal["auto", "fmpy"]:
+    """Who runs Model Exchange: ``value``, else ``$PYVALIDATE_MODEL_EXCHANGE``, else ``"auto"``; anything
+    but ``"auto"`` or ``"fmpy"`` is an InputError naming it."""
+    chosen = value if value is not None else (os.environ.get(MODEL_EXCHANGE_ENV) or "auto")
+    if chosen not in ("auto", "fmpy"):
+        raise InputError(f"model_exchange = {chosen!r} (or ${MODEL_EXCHANGE_ENV}): must be 'auto' or 'fmpy'",
+                         argument="model_exchange")
+    return chosen  # type: ignore[return-value]
+
+
 class PulseSimulator:
     """Simulations of one FMU under pulses, as many as needed: its description read and its archive
     extracted once, the library of each interface loaded once (:meth:`ExtractedFMU.library`); every
@@ -79,11 +89,7 @@ class PulseSimulator:
 
     def __init__(self, fmu: str | os.PathLike[str], *,
                  model_exchange: Literal["auto", "fmpy"] | None = None) -> None:
-        if model_exchange is None:
-            model_exchange = os.environ.get(MODEL_EXCHANGE_ENV) or "auto"  # type: ignore[assignment]
-        if model_exchange not in ("auto", "fmpy"):
-            raise FMUError(f"model_exchange = {model_exchange!r} (or ${MODEL_EXCHANGE_ENV}): "
-                           "must be 'auto' or 'fmpy'")
+        model_exchange = model_exchange_setting(model_exchange)
         self._extracted = ExtractedFMU(fmu, model_exchange=False)
         self.path = self._extracted.path
         self.info = FMUVariables.of(self.path, self._extracted.model_description)
