@@ -23,12 +23,14 @@ eigenvalues gives exactly these clusters.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..charpoly import balance, factor, hessenberg_charpoly, quartic_factors, term_rank
 from ..modes import FAST_PAIR
+from ..parameters import ParameterSet
 from .interpolation import bary_weights, lagrange
 
 #: Largest degree bound in the speed for which the polynomial is fitted; a model with a higher bound
@@ -82,6 +84,16 @@ class SpeedPolynomial:
         P = [np.moveaxis(X * scale, 0, -1)[..., None] for X in (P0, P1, P2)]    # (n, n, designs, 1)
         A = P[0] + P[1] * speeds + (P[2] * speeds**2 if P2.any() else 0.0)     # (n, n, designs, speeds)
         return cls(speeds, bary_weights(speeds), hessenberg_charpoly(A, overwrite=True))
+
+    @classmethod
+    def sample(cls, characteristic: Callable[[ParameterSet, np.ndarray], np.ndarray], params: ParameterSet,
+               degree: int, v_lo: float, v_hi: float) -> SpeedPolynomial:
+        """From a model's characteristic coefficients (``(params, speeds) -> (designs, speeds, n + 1)``,
+        highest power first), polynomials in the speed of degree at most ``degree``: made monic (the
+        leading coefficient must not depend on the speed) and taken at ``degree + 1`` fit speeds."""
+        speeds = fit_speeds(v_lo, v_hi, degree + 1)
+        c = characteristic(params, speeds)
+        return cls(speeds, bary_weights(speeds), np.moveaxis(c / c[..., :1], -1, 0))
 
     def at(self, di: np.ndarray | None, v: np.ndarray) -> np.ndarray:
         """Coefficients at designs ``di`` (None: all) and speeds ``v`` (``(S,)`` shared, or one row per

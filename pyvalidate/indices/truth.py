@@ -11,7 +11,7 @@ from ..charpoly import factor_pair, monic_from_roots
 from ..models import Model
 from ..modes import FAST_PAIR, ModalSweep, name_matrices, sweep
 from ..parameters import ParameterSet
-from .factored import SpeedPolynomial, clusters, follow, lag_seed
+from .factored import FAST_DISC, SpeedPolynomial, clusters, follow, lag_seed
 from .interpolation import cluster_real, node_data
 
 #: Largest relative difference (to 1 + |value|) between the factored data and the named eigenvalues'
@@ -24,8 +24,9 @@ VERIFY_RTOL = 1e-8
 class Truth:
     """True values of the modes: at the scan's nodes (the interpolated data), and at chosen (design,
     speed) points. From the eigenvalues, or from the characteristic polynomial where the model has
-    one: the WCBM's is the slow quartic, exact in the speed; the CFA's sextic is the slow quartic
-    times the wobble's quadratic; the tire models' is exact in the speed and factored (``factored``)."""
+    one: the WCBM's is the slow quartic, exact in the speed; the CFA's sextic, exact in the speed, is
+    the slow quartic times the wobble's quadratic; the tire models' is exact in the speed and factored
+    (``factored``)."""
 
     m: Model
     flat: ParameterSet
@@ -53,6 +54,11 @@ class Truth:
         return self.m.characteristic is not None and self.m.n_states == 4
 
     @property
+    def sextic(self) -> bool:
+        """The CFA: a second-order model of 6 states with a wobble (the slow quartic times its pair)."""
+        return self.m.characteristic is not None and self.m.n_states == 6 and "wobble" in self.m.modes
+
+    @property
     def factored(self) -> bool:
         """The tire models: a speed polynomial of the state matrices, camber lags and a wobble."""
         return self._poly is not None and self.m.characteristic is None and "gammaR" in self.m.states \
@@ -74,7 +80,7 @@ class Truth:
             start = cluster_real({k: x[:, :1] for k, x in data.items()}, modes)
             # four roots always form zero, one or two pairs: always named
             return data, {x: start[x][:, 0] for x in modes}, np.zeros(n, dtype=bool)
-        if self.m.characteristic is not None and self.m.n_states == 6 and "wobble" in self.m.modes:
+        if self.sextic:
             return self._factored_nodes(V, modes)
         if self.factored and "wobble" in modes and V.size > 2:
             assert self._poly is not None
@@ -131,10 +137,18 @@ class Truth:
         """The CFA: eigenvalues at ``V[0]`` only; the wobble root is followed along ``V`` by Newton's
         method on the sextic (started from the two previous nodes' extrapolation) and divided out,
         leaving the slow quartic. Designs where that fails to converge or to give one fast pair and
-        four slow roots (the naming's own conditions) are evaluated by eigenvalues."""
+        four slow roots (the naming's own conditions) are evaluated by eigenvalues.
+
+        The sextic's coefficients are polynomials in the speed of degree at most 6 (each entry of
+        ``M s^2 + C(v) s + K(v)`` is at most quadratic in ``v``, the determinant of the 3 x 3 a sum of
+        products of three): the model is evaluated at 7 speeds and the coefficients interpolated
+        from them, at the nodes and at every later point."""
         n = len(self.flat)
         sw0 = self.sweep(None, V[:1])
-        c = self._coefficients(np.arange(n), V)                # (n, S, 7)
+        assert self.m.characteristic is not None
+        self._speed = SpeedPolynomial.sample(self.m.characteristic, self.flat, self.m.n_states,
+                                             float(V[0]), float(V[-1]))
+        c = np.moveaxis(self._speed.at(None, V), 0, -1)        # (n, S, 7)
         z = np.empty((n, V.size), dtype=complex)
         quart = np.empty((n, V.size, 5))
         ok = ~sw0.ambiguous[:, 0]
@@ -146,34 +160,47 @@ class Truth:
             z[:, j], quart[:, j], conv = factor_pair(c[:, j], guess)
             ok &= conv
             z_prev = z[:, j]
-        data = {f"slow:{i}": quart[..., i] for i in range(1, 5)}
-        data["wobble:1"], data["wobble:2"] = -2.0 * z.real, np.abs(z) ** 2
-        fast = FAST_PAIR
-        slow = cluster_real(data, ["weave", "capsize"])
-        ok &= (np.abs(z.imag) > fast).all(axis=-1)
-        ok &= ((slow["split:weave"] > -4 * fast**2) & (slow["split:capsize"] > -4 * fast**2)).all(axis=-1)
+        data = _sextic_data(z, quart)
+        ok &= _sextic_named(z, data).all(axis=-1)
         data = {k: x for k, x in data.items() if k.startswith("slow") or "wobble" in modes}
         ambiguous = sw0.ambiguous[:, 0].copy()
+        self._eig = ~ok | ambiguous
         self._by_eigenvalues(np.nonzero(~ok & ~ambiguous)[0], V, modes, data, ambiguous)
         return data, {x: sw0.real(x)[:, 0] for x in modes}, ambiguous
+
+    def _sextic_values(self, di: np.ndarray, v: np.ndarray, seed: dict[str, np.ndarray]
+                       ) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        """The CFA at designs ``di`` and speeds ``v`` (``(k, S)``): the wobble root by Newton's method on
+        the sextic from the pair of ``seed``, divided out; and where that settled and is so named."""
+        assert self._speed is not None
+        c = np.moveaxis(self._speed.at(di, v), 0, -1)          # (k, S, 7)
+        w1, w2 = seed["wobble:1"], seed["wobble:2"]
+        z, quart, ok = factor_pair(c, -0.5 * w1 + 1j * np.sqrt(np.maximum(w2 - 0.25 * w1 * w1, 0.0)))
+        data = _sextic_data(z, quart)
+        return data, ok & _sextic_named(z, data)
 
     def values(self, di: np.ndarray, v: np.ndarray, modes: list[str],
                seed: dict[str, np.ndarray] | None = None) -> tuple[dict[str, np.ndarray], np.ndarray]:
         """True node data (the keys of the interpolated data) of designs ``di`` (``(k,)``) at speeds
-        ``v`` (``(k, S)``), and where the modes could not be named. The tire models' factors start from
-        ``seed`` (interpolated data of the same keys); points where they do not settle or are not
-        named as the clusters, and designs evaluated by eigenvalues at the nodes, use eigenvalues."""
+        ``v`` (``(k, S)``), and where the modes could not be named. The factors of the tire models and
+        the CFA's wobble pair start from ``seed`` (interpolated data of the same keys); points where
+        they do not settle or are not named as the clusters, and designs evaluated by eigenvalues at
+        the nodes, use eigenvalues."""
         if self.exact:
             c = self._coefficients(di, v)
             return {f"slow:{i}": c[..., i] for i in range(1, 5)}, np.zeros(v.shape, dtype=bool)
-        if self._speed is None or seed is None or self._eig is None:
+        if self._speed is None or seed is None or self._eig is None or "wobble:1" not in seed:
             sw = self.sweep(di, v)
             return node_data(sw, modes), sw.ambiguous
-        S0 = np.stack([seed[f"slow:{i}"] for i in range(1, 5)])
-        W0 = np.stack([seed[f"wobble:{i}"] for i in range(1, 3)])
-        inv = self._inv_sigma(di)[:, None]
-        (S, W, _), ok = clusters(self._speed.at(di, v), (S0, W0, lag_seed(v, inv)), -v * inv)
-        data = {f"slow:{i}": S[i - 1] for i in range(1, 5)} | {f"wobble:{i}": W[i - 1] for i in range(1, 3)}
+        if self.sextic:
+            data, ok = self._sextic_values(di, v, seed)
+        else:
+            S0 = np.stack([seed[f"slow:{i}"] for i in range(1, 5)])
+            W0 = np.stack([seed[f"wobble:{i}"] for i in range(1, 3)])
+            inv = self._inv_sigma(di)[:, None]
+            (S, W, _), ok = clusters(self._speed.at(di, v), (S0, W0, lag_seed(v, inv)), -v * inv)
+            data = {f"slow:{i}": S[i - 1] for i in range(1, 5)}
+            data |= {f"wobble:{i}": W[i - 1] for i in range(1, 3)}
         ambiguous = np.zeros(v.shape, dtype=bool)
         ok &= ~self._eig[di][:, None]
         bad = np.nonzero(~ok.all(axis=-1))[0]
@@ -198,3 +225,18 @@ class Truth:
         for x in names:
             out = np.where(mode == x, real[x][:, 0], out)
         return out, {k: x[:, 0] for k, x in data.items()}
+
+
+def _sextic_data(z: np.ndarray, quart: np.ndarray) -> dict[str, np.ndarray]:
+    """The CFA's node data from its wobble root ``z`` and the slow quartic ``quart`` (monic, last axis)."""
+    data = {f"slow:{i}": quart[..., i] for i in range(1, 5)}
+    data["wobble:1"], data["wobble:2"] = -2.0 * z.real, np.abs(z) ** 2
+    return data
+
+
+def _sextic_named(z: np.ndarray, data: dict[str, np.ndarray]) -> np.ndarray:
+    """True where the naming of :func:`pyvalidate.modes._classify_rich` gives these clusters: the pair
+    ``z`` is fast (|Im| > FAST_PAIR) and the slow quartic's four roots are slow."""
+    slow = cluster_real(data, ["weave", "capsize"])
+    return (np.abs(z.imag) > FAST_PAIR) & (slow["split:weave"] > FAST_DISC) & (
+        slow["split:capsize"] > FAST_DISC)
