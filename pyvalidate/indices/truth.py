@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..charpoly import factor_pair, monic_from_roots
+from ..charpoly import factor_pair, monic_from_roots, quartic_factors
 from ..models import Model
 from ..modes import FAST_PAIR, ModalSweep, name_matrices, sweep
 from ..parameters import ParameterSet
@@ -236,7 +236,7 @@ def _sextic_data(z: np.ndarray, quart: np.ndarray) -> dict[str, np.ndarray]:
 
 def _sextic_named(z: np.ndarray, data: dict[str, np.ndarray]) -> np.ndarray:
     """True where the naming of :func:`pyvalidate.modes._classify_rich` gives these clusters: the pair
-    ``z`` is fast (|Im| > FAST_PAIR) and the slow quartic's four roots are slow."""
-    slow = cluster_real(data, ["weave", "capsize"])
-    return (np.abs(z.imag) > FAST_PAIR) & (slow["split:weave"] > FAST_DISC) & (
-        slow["split:capsize"] > FAST_DISC)
+    ``z`` is fast (|Im| > FAST_PAIR) and the slow quartic's four roots are slow (each of its two real
+    quadratic factors has a squared root difference above -4 FAST_PAIR^2)."""
+    _, d1, _, d2 = quartic_factors(*(data[f"slow:{i}"] for i in range(1, 5)))
+    return (np.abs(z.imag) > FAST_PAIR) & (d1 > FAST_DISC) & (d2 > FAST_DISC)
