@@ -126,9 +126,11 @@ def factor_pair(c: np.ndarray, z: np.ndarray, maxiter: int = 8) -> tuple[np.ndar
     Returns the converged root ``z``, the quotient (``... x (d - 1)``, monic, highest first) and a
     flag that is False where Newton's method did not settle to a relative step below 1e-12 in
     ``maxiter`` steps or the
-    pair is not complex (the caller falls back to eigenvalues there). Dividing out the roots of
-    largest modulus first keeps the division stable (the wobble's modulus is 3-10 times the slow
-    roots')."""
+    pair is not complex (the caller falls back to eigenvalues there). The quotient is computed from
+    the constant term up (backward deflation), which is stable for dividing out roots of larger
+    modulus than the quotient's (the wobble's modulus is 3-10 times the slow roots'); the usual
+    recurrence from the leading term is not: its last coefficients are small differences of large
+    terms, and the CFA's capsize root near its critical speed (about 1e-12) came out 1e-11 off."""
     z = np.array(z, dtype=complex)
     step = np.full(z.shape, np.inf)
     for _ in range(maxiter):  # quadratic convergence: from a good start three or four steps
@@ -140,12 +142,11 @@ def factor_pair(c: np.ndarray, z: np.ndarray, maxiter: int = 8) -> tuple[np.ndar
             break
     u, w = -2.0 * z.real, np.abs(z) ** 2                       # pair = s^2 + u s + w
     d = c.shape[-1] - 1
-    q = np.zeros((*c.shape[:-1], d - 1))
+    q = np.zeros((*c.shape[:-1], d + 1))                       # q[d - 1] = q[d] = 0
+    for i in range(d, 2, -1):                                  # c[i] = q[i] + u q[i - 1] + w q[i - 2]
+        q[..., i - 2] = (c[..., i] - q[..., i] - u * q[..., i - 1]) / w
+    q = q[..., :d - 1]
     q[..., 0] = c[..., 0]
-    if d > 2:
-        q[..., 1] = c[..., 1] - u * q[..., 0]
-    for i in range(2, d - 1):
-        q[..., i] = c[..., i] - u * q[..., i - 1] - w * q[..., i - 2]
     ok = np.isfinite(step) & (step < 1e-12) & (np.abs(z.imag) > 0)
     return z, q, ok
 

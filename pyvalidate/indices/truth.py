@@ -180,12 +180,13 @@ class Truth:
         return data, ok & _sextic_named(z, data)
 
     def values(self, di: np.ndarray, v: np.ndarray, modes: list[str],
-               seed: dict[str, np.ndarray] | None = None) -> tuple[dict[str, np.ndarray], np.ndarray]:
+               seed: dict[str, np.ndarray] | None = None, by_eigenvalues: np.ndarray | None = None
+               ) -> tuple[dict[str, np.ndarray], np.ndarray]:
         """True node data (the keys of the interpolated data) of designs ``di`` (``(k,)``) at speeds
         ``v`` (``(k, S)``), and where the modes could not be named. The factors of the tire models and
         the CFA's wobble pair start from ``seed`` (interpolated data of the same keys); points where
-        they do not settle or are not named as the clusters, and designs evaluated by eigenvalues at
-        the nodes, use eigenvalues."""
+        they do not settle or are not named as the clusters, designs evaluated by eigenvalues at the
+        nodes, and the designs marked in ``by_eigenvalues`` (``(k,)``), use eigenvalues."""
         if self.exact:
             c = self._coefficients(di, v)
             return {f"slow:{i}": c[..., i] for i in range(1, 5)}, np.zeros(v.shape, dtype=bool)
@@ -203,6 +204,8 @@ class Truth:
             data |= {f"wobble:{i}": W[i - 1] for i in range(1, 3)}
         ambiguous = np.zeros(v.shape, dtype=bool)
         ok &= ~self._eig[di][:, None]
+        if by_eigenvalues is not None:
+            ok &= ~by_eigenvalues[:, None]
         bad = np.nonzero(~ok.all(axis=-1))[0]
         if bad.size:
             sw = self.sweep(di[bad], v[bad])
@@ -215,11 +218,16 @@ class Truth:
              seed: dict[str, np.ndarray] | None = None) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Real part of ``mode`` (one name per point) at one speed per point (``v``, ``di``, ``mode`` of
         shape ``(k,)``), and the data it came from (a seed for the next evaluation nearby; ``seed``
-        of shape ``(k,)``)."""
+        of shape ``(k,)``).
+
+        The CFA's wobble is taken from eigenvalues: near its zero crossing the root of the sextic's
+        coefficients is off by up to 3e-13 1/s (their rounding, amplified by the root's modulus of
+        40-60), which put ``v_wobble`` up to 9e-13 m/s off where the eigenvalues give 2e-13."""
         names = sorted(set(mode.tolist()))
         modes = [*names, "wobble"] if "wobble" in self.m.modes and "wobble" not in names else names
         data, _ = self.values(di, v[:, None], modes, None if seed is None else
-                              {k: x[:, None] for k, x in seed.items()})
+                              {k: x[:, None] for k, x in seed.items()},
+                              by_eigenvalues=(mode == "wobble") if self.sextic else None)
         real = cluster_real(data, names)
         out = np.zeros(v.shape)
         for x in names:
