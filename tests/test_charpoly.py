@@ -20,12 +20,15 @@ from pyvalidate.charpoly import (
 )
 from pyvalidate.design import DORIA2019_TABLE2, apply_design
 from pyvalidate.indices import compute
+from pyvalidate.indices.factored import SpeedPolynomial
 from pyvalidate.models import get_model
 
 COEF_RTOL = 1e-11   # relative to 1 + |coefficient|: closed form against np.poly of LAPACK eigenvalues
 SPEED_TOL = 1e-6    # SPEC: critical speeds to better than 1e-6 m/s
 AREA_RTOL = 1e-4    # SPEC: areas to better than 1e-4 relative
 DIVISION_RTOL = 1e-10  # quotient of a sextic with coefficients up to 1e5: a few ulps of the largest
+DEFLATION_RTOL = 1e-14  # backward deflation: every quotient coefficient to a few ulps of itself
+SPEED_FIT_RTOL = 1e-12  # the sextic from 7 speeds against the closed form (measured 5e-14 on 2,000 designs)
 
 
 def _designs(n: int, seed: int):
@@ -61,6 +64,34 @@ def test_factor_pair_divides_out_the_pair():
     np.testing.assert_allclose(q[0], np.poly(roots[2:]).real, rtol=DIVISION_RTOL)
     _, _, ok = factor_pair(c[None], np.array([0.4 + 0.0j]))   # a real start stays real: not a pair
     assert not ok[0]
+
+
+def test_factor_pair_keeps_a_small_root_of_the_quotient():
+    """Dividing a fast pair (modulus 55) out of a sextic whose quotient has a root near zero (the CFA's
+    capsize at its critical speed): each quotient coefficient to a few ulps, so the small root
+    survives (the recurrence from the leading term gave the constant term 5x off, the root 1.8e-11
+    for 3e-12)."""
+    slow = np.array([-23.0, -2.4 + 0.3j, -2.4 - 0.3j, 3e-12])
+    pair = np.array([-1.5 + 55j, -1.5 - 55j])
+    c = np.poly(np.concatenate([pair, slow])).real
+    _, q, ok = factor_pair(c[None], np.array([pair[0] * (1 + 1e-3)]))
+    assert ok[0]
+    want = np.poly(slow).real
+    np.testing.assert_allclose(q[0], want, rtol=DEFLATION_RTOL, atol=0)
+
+
+def test_cfa_sextic_is_exact_in_the_speed():
+    """The CFA's sextic coefficients are polynomials of degree <= 6 in the speed: taken at 7 speeds
+    (``SpeedPolynomial.sample``) they give the closed form at any other speed. (The bound is not tight:
+    5 speeds do as well here, 4 leave the coefficient of s^2 6e-4 of its largest value off.)"""
+    m = get_model("wcbm-cfa")
+    p = _designs(50, 4)
+    fit = SpeedPolynomial.sample(m.characteristic, p, m.n_states, 0.0, 10.0)
+    v = np.linspace(0.05, 9.95, 23)
+    direct = m.characteristic(p, v)
+    direct = np.moveaxis(direct / direct[..., :1], -1, 0)                  # (7, designs, speeds)
+    scale = np.abs(direct).max(axis=-1, keepdims=True)                     # each coefficient's largest
+    assert np.max(np.abs(fit.at(None, v) - direct) / scale) < SPEED_FIT_RTOL
 
 
 def test_factored_cfa_scan_equals_eigenvalue_scan():
