@@ -70,7 +70,7 @@ def run_suite(out: Path, quick: bool = False, fmu_dir: Path = Path("fmus"),
     cc_dir = out / "crosscheck"
     if cc_dir.exists():
         shutil.rmtree(cc_dir)
-    write_crosscheck(report, cc_dir)
+    write_crosscheck(report, cc_dir, workers=workers)
     timings["cross-check"] = time.perf_counter() - t
     for m in report.models:
         _say(f"crosscheck {m.model}: {'PASS' if m.passed else 'FAIL'}")

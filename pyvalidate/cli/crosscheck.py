@@ -93,7 +93,7 @@ def cmd_crosscheck(args: argparse.Namespace) -> int:
     # a target with a problem is reported, not checked
     report = crosscheck(targets, settings, progress, workers=args.workers)
     if args.report:
-        path = write_report(report, Path(args.report))
+        path = write_report(report, Path(args.report), workers=args.workers)
         progress(f"wrote {path}")
     if args.json:
         print(json.dumps(report.summary()))

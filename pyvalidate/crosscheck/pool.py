@@ -26,7 +26,7 @@ from ..study.backends import WorkerLost, _bounded, _die_with_parent, default_wor
 from .checks import FIRST_USE_IMPORTS, CaseJob, CasePart, check_case
 from .session import Sessions
 
-__all__ = ["WorkerLost", "resolve_workers", "run_jobs", "warm_up"]
+__all__ = ["WorkerLost", "quiet_worker", "resolve_workers", "run_jobs", "start_method", "warm_up"]
 
 K = TypeVar("K", bound=Hashable)
 
@@ -69,10 +69,10 @@ def warm_up(workers: int | None) -> None:
     default on several CPUs): its imports (about 2 s) then overlap the planning in this process instead
     of following it. Without a fork server (spawn), or for one worker, nothing."""
     if resolve_workers(workers, 2) > 1:
-        _start_method()
+        start_method()
 
 
-def _start_method() -> str:
+def start_method() -> str:
     """forkserver where the platform has it (started here, with the checks imported once), else spawn."""
     method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
     if method == "forkserver":  # the workers fork from a server that imports the checks once
@@ -83,7 +83,7 @@ def _start_method() -> str:
 
 
 def _on_processes(tasks: Sequence[tuple[K, CaseJob]], n: int) -> Iterator[tuple[K, CasePart]]:
-    method = _start_method()
+    method = start_method()
     context = multiprocessing.get_context(method)
     pool = ProcessPoolExecutor(max_workers=n, mp_context=context, initializer=_start_worker,
                                initargs=(os.getpid(),))
@@ -133,6 +133,13 @@ def _ready() -> None:
 
 #: The FMUs a worker process has opened (set by the worker's initializer; None in the main process).
 _SESSIONS: Sessions | None = None
+
+
+def quiet_worker(main_pid: int) -> None:
+    """Initializer of a helper pool's worker (the report's figures): end with the main process, leave
+    Ctrl-C to it."""
+    _die_with_parent(main_pid)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _start_worker(main_pid: int) -> None:

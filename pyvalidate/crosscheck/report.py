@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import json
 import math
+import multiprocessing
+import os
 import platform
 import sys
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +16,7 @@ import numpy as np
 from .._io import write_text_atomic
 from .._version import __version__
 from ..errors import InputError
+from .pool import quiet_worker, resolve_workers, start_method
 from .results import (
     CVODE_RTOL,
     EIG_RTOL,
@@ -29,11 +33,11 @@ def _fmt(x: float) -> str:
     return "—" if math.isnan(x) else f"{x:.3e}"
 
 
-def write_report(report: CrosscheckReport, out: Path) -> Path:
-    """Write ``crosscheck.md``, its figures and ``crosscheck.json`` into ``out``; return the page's path."""
-    from .. import plots  # matplotlib: loaded when the report is drawn
-    from . import figures
+def write_report(report: CrosscheckReport, out: Path, workers: int | None = 1) -> Path:
+    """Write ``crosscheck.md``, its figures and ``crosscheck.json`` into ``out``; return the page's path.
 
+    ``workers``: processes the models' figures are drawn on (1: in this process, the default; None: the
+    CPUs available, as the check); the files are the same for any number."""
     if out.exists() and not out.is_dir():
         raise InputError(f"--report {str(out)!r}: exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
@@ -58,8 +62,8 @@ def write_report(report: CrosscheckReport, out: Path) -> Path:
                      f"{_fmt(m.max_error('eigenvalue'))} | {_fmt(m.max_error('state-matrix'))} | "
                      f"{_fmt(m.max_error('response'))} | {_fmt(m.max_error('identified-mode'))} |")
     lines.append("")
-    for m in report.models:
-        lines += _model_section(m, out, plots, figures)
+    for section in _model_sections(report.models, out, workers):
+        lines += section
     lines += ["## Environment", "",
               f"pyvalidate {__version__}, Python {sys.version.split()[0]}, {platform.platform()}", ""]
     page = out / "crosscheck.md"
@@ -69,7 +73,27 @@ def write_report(report: CrosscheckReport, out: Path) -> Path:
     return page
 
 
-def _model_section(m: ModelCrosscheck, out: Path, plots: object, figures: object) -> list[str]:
+def _model_sections(models: list[ModelCrosscheck], out: Path, workers: int | None) -> list[list[str]]:
+    """Each model's section, its figures drawn here or on worker processes (the largest models first)."""
+    n = resolve_workers(workers, len(models))
+    if n == 1:
+        return [_model_section(m, out) for m in models]
+    context = multiprocessing.get_context(start_method())
+    with ProcessPoolExecutor(max_workers=n, mp_context=context, initializer=quiet_worker,
+                             initargs=(os.getpid(),)) as pool:
+        order = sorted(range(len(models)), key=lambda i: -_size(models[i]))
+        futures = {i: pool.submit(_model_section, models[i], out) for i in order}
+        return [futures[i].result() for i in range(len(models))]
+
+
+def _size(m: ModelCrosscheck) -> int:
+    return 0 if m.engine_eigenvalues is None else int(m.engine_eigenvalues.shape[-1])
+
+
+def _model_section(m: ModelCrosscheck, out: Path) -> list[str]:
+    from .. import plots  # matplotlib: loaded when the report is drawn
+    from . import figures
+
     lines = [f"## {m.model}: {'PASS' if m.passed else 'FAIL'}", "",
              f"FMU: `{m.fmu}`; map: {m.map_source}.", ""]
     lines += [f"- error: {e}" for e in m.errors]
@@ -83,18 +107,18 @@ def _model_section(m: ModelCrosscheck, out: Path, plots: object, figures: object
         lines.append("")
     if m.engine_eigenvalues is not None:
         name = f"{m.model}-eigenvalues.png"
-        plots.save(figures.crosscheck_eigenvalues(m), str(out / name))  # type: ignore[attr-defined]
+        plots.save(figures.crosscheck_eigenvalues(m), str(out / name))
         lines += [f"![eigenvalues engine vs FMU]({name})", ""]
     shown = [tr for tr in m.responses if tr.design == 0]
     if shown:
         name = f"{m.model}-responses.png"
         title = f"{m.model}: reference bicycle, engine (lines) vs FMU ME (dots) and CS (crosses)"
-        grid = figures.crosscheck_responses(shown, title=title)  # type: ignore[attr-defined]
-        plots.save(list(grid.ravel()), str(out / name))  # type: ignore[attr-defined]
+        grid = figures.crosscheck_responses(shown, title=title)
+        plots.save(list(grid.ravel()), str(out / name))
         lines += [f"![responses of the reference bicycle, engine vs FMU]({name})", ""]
     if m.identified:
         name = f"{m.model}-identified.png"
-        plots.save(figures.crosscheck_identified(m), str(out / name))  # type: ignore[attr-defined]
+        plots.save(figures.crosscheck_identified(m), str(out / name))
         lines += [f"![identified vs engine modes]({name})", ""]
         not_obs = sorted({f"{k}: {r}" for c in m.identified for k, r in c.observable.items()
                           if r != "observable"})
