@@ -127,3 +127,33 @@ def test_a_bad_environment_value_stops_the_crosscheck_before_any_work(fmus: dict
     assert code == 2 and captured.out == ""
     assert captured.err.strip().splitlines() == [
         "pyvalidate: error: model_exchange = 'C' (or $PYVALIDATE_MODEL_EXCHANGE): must be 'auto' or 'fmpy'"]
+
+
+def test_an_unwritable_cache_compiles_into_a_private_folder(tmp_path: Path, monkeypatch):
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("a file where the cache folder would be")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))
+    model_exchange.rhs_library.cache_clear()
+    try:
+        assert model_exchange.rhs_library() is not None
+    finally:
+        model_exchange.rhs_library.cache_clear()
+
+
+def test_a_damaged_cached_library_is_compiled_again(tmp_path: Path):
+    """In a fresh process (this one may have the library loaded already: a loaded file is not read
+    again): a cached file that is not a library is replaced by a fresh compile."""
+    import hashlib
+    import os
+    import subprocess
+    import sys
+
+    digest = hashlib.sha256(model_exchange.RHS_SOURCE.read_bytes()).hexdigest()[:16]
+    cached = tmp_path / "pyvalidate" / f"cvode_rhs-{digest}.so"
+    cached.parent.mkdir()
+    cached.write_bytes(b"not a shared library")
+    code = "from pyvalidate.fmu.model_exchange import rhs_library; print(rhs_library() is not None)"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False,
+                          env={**os.environ, "XDG_CACHE_HOME": str(tmp_path)})
+    assert done.stdout.strip() == "True", done.stderr
+    assert cached.read_bytes()[:4] == b"\x7fELF"

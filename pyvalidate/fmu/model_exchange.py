@@ -27,6 +27,7 @@ import ctypes
 import hashlib
 import math
 import os
+import shutil
 import subprocess
 import tempfile
 from bisect import bisect_left
@@ -65,31 +66,55 @@ def _cache_dir() -> Path:
 @lru_cache(maxsize=1)
 def rhs_library() -> ctypes.CDLL | None:
     """``cvode_rhs.c`` compiled and loaded: built once per machine into ``$XDG_CACHE_HOME/pyvalidate``
-    (``~/.cache/pyvalidate``), named by the hash of its source; ``None`` where no C compiler is found or
-    the compile or the cache folder fails (the callers then use fmpy's own Model Exchange loop)."""
-    source = RHS_SOURCE.read_bytes()
-    target = _cache_dir() / f"cvode_rhs-{hashlib.sha256(source).hexdigest()[:16]}.so"
-    if not target.exists():
-        compiler = find_compiler(required=False)
-        if compiler is None:
-            return None
-        try:
-            target.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(suffix=".so", dir=target.parent)
-            os.close(fd)
-            done = subprocess.run([compiler, "-O2", "-fPIC", "-shared", str(RHS_SOURCE), "-o", tmp],
-                                  capture_output=True, timeout=120, check=False)
-            if done.returncode != 0:
-                os.unlink(tmp)
-                return None
-            os.replace(tmp, target)  # atomic: a parallel worker sees the whole library or none
-        except (OSError, subprocess.SubprocessError):
-            return None
-    try:
-        lib = ctypes.CDLL(str(target))
-    except OSError:
+    (``~/.cache/pyvalidate``), named by the hash of its source. Where that folder cannot be written (or
+    holds a library that does not load), it is compiled for this process into a private temporary
+    folder, removed once loaded. ``None`` where no C compiler is found or the compile fails: the callers
+    then use fmpy's own Model Exchange loop."""
+    name = f"cvode_rhs-{hashlib.sha256(RHS_SOURCE.read_bytes()).hexdigest()[:16]}.so"
+    cached = _cache_dir() / name
+    lib = _load(cached) if cached.exists() else None
+    if lib is not None:
+        return lib
+    compiler = find_compiler(required=False)
+    if compiler is None:
         return None
-    lib.pv_cvode_rhs.restype = ctypes.c_int
+    try:  # the cache, written atomically: a parallel worker sees the whole library or none
+        cached.parent.mkdir(parents=True, exist_ok=True)
+        if _compile(compiler, cached) and (lib := _load(cached)) is not None:
+            return lib
+    except OSError:
+        pass
+    private = Path(tempfile.mkdtemp(prefix="pyvalidate-rhs-"))
+    try:
+        return _load(private / name) if _compile(compiler, private / name) else None
+    finally:
+        shutil.rmtree(private, ignore_errors=True)  # a loaded library stays mapped
+
+
+def _compile(compiler: str, target: Path) -> bool:
+    """Compile ``cvode_rhs.c`` into ``target`` (through a temporary file beside it, then renamed)."""
+    fd, tmp = tempfile.mkstemp(suffix=".so", dir=target.parent)
+    os.close(fd)
+    try:
+        done = subprocess.run([compiler, "-O2", "-fPIC", "-shared", str(RHS_SOURCE), "-o", tmp],
+                              capture_output=True, timeout=120, check=False)
+        if done.returncode != 0:
+            return False
+        os.replace(tmp, target)
+        return True
+    except (OSError, subprocess.SubprocessError):
+        return False
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _load(path: Path) -> ctypes.CDLL | None:
+    try:
+        lib = ctypes.CDLL(str(path))
+        lib.pv_cvode_rhs.restype = ctypes.c_int
+    except (OSError, AttributeError):  # not a library, or not ours
+        return None
     return lib
 
 
