@@ -13,8 +13,8 @@ parallel, serial, ... (``--repeat`` pairs), so each pair saw about the same load
 is printed with each run. Issue 15's target: the default check at most 15 s wall on 2 cores.
 
 ``--split`` instead runs the check once in this process, one case after another, and splits its
-CPU time: the FMU simulations (``fmpy.simulate_fmu``, and Model Exchange with the right-hand side in
-C, by model and interface) and the rest (the
+CPU time: the FMU simulations (``fmpy.simulate_fmu``, Model Exchange with the right-hand side in C and
+Co-Simulation through the raw C functions, by model and interface) and the rest (the
 FMUs' opening outside it, the engine's responses, the Jacobians, the ERA, ...). It also runs the
 code of an older commit (``PYTHONPATH=<a checkout of it>``, with FMUs that commit built).
 """
@@ -85,6 +85,22 @@ def _split(args: argparse.Namespace) -> int:
                 calls[f"{name} ModelExchange (C rhs)"] += 1
 
         forced.simulate_model_exchange = simulate_me
+    except (ImportError, AttributeError):
+        pass
+    try:  # Co-Simulation through the raw C functions (since it exists) does not either
+        from pyvalidate.fmu import forced
+        real_cs = forced.simulate_co_simulation
+
+        def simulate_cs(fmu: object, *a: object, **kwargs: object) -> object:
+            name = Path(str(fmu.unzipDirectory)).name.removeprefix("pyvalidate-fmu-").rsplit("-", 1)[0]
+            c = time.process_time()
+            try:
+                return real_cs(fmu, *a, **kwargs)
+            finally:
+                cpu[f"{name} CoSimulation (raw C calls)"] += time.process_time() - c
+                calls[f"{name} CoSimulation (raw C calls)"] += 1
+
+        forced.simulate_co_simulation = simulate_cs
     except (ImportError, AttributeError):
         pass
     targets, _ = default_targets(args.models, args.fmu_dir, build=False)

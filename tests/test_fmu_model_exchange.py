@@ -1,4 +1,5 @@
-"""Model Exchange with the right-hand side in C (pyvalidate.fmu.model_exchange) is fmpy's run to the bit.
+"""Model Exchange with the right-hand side in C (pyvalidate.fmu.model_exchange) and Co-Simulation through
+the raw C functions (pyvalidate.fmu.co_simulation) are fmpy's runs to the bit.
 
 The module claims to make fmpy's calls in fmpy's order; the claim is checked where it matters, on the
 numbers: every sample of every state, for every FMU of the suite, free and under pulses (edges on and
@@ -45,6 +46,34 @@ def test_c_rhs_run_is_fmpys_to_the_bit(fmus: dict[str, Path], model: str):
                                                         np.max(np.abs(a.states - b.states)))
             moved = np.max(np.abs(a.states)) > 0
             assert moved == bool(start or pulses)  # the cases are not all at rest
+
+
+@pytest.mark.parametrize("model", ["wcbm", "wcbm-cfa", "full-hands-off", "full-hands-on"])
+def test_co_simulation_run_is_fmpys_to_the_bit(fmus: dict[str, Path], model: str):
+    with PulseSimulator(fmus[model]) as fast, PulseSimulator(fmus[model], co_simulation="fmpy") as ref:
+        assert (fast.co_simulation, ref.co_simulation) == ("pyvalidate", "fmpy")
+        for start, pulses in _cases(fast.info.inputs, fast.info.states):
+            kw = dict(start_values={"v": 4.5, **start}, pulses=pulses, stop_time=1.5, output_interval=0.01,
+                      fmi_type="CoSimulation")
+            a, b = fast.simulate(**kw), ref.simulate(**kw)
+            assert np.array_equal(a.time, b.time)
+            assert np.array_equal(a.states, b.states), (model, start, pulses,
+                                                        np.max(np.abs(a.states - b.states)))
+            assert (np.max(np.abs(a.states)) > 0) == bool(start or pulses)
+
+
+def test_co_simulation_supports_names_what_its_loop_covers(fmus: dict[str, Path]):
+    from pyvalidate.fmu import co_simulation
+
+    md = read_description(str(fmus["wcbm"]), model_exchange=True)
+    assert co_simulation.supports(md)
+    keys = ("fmiVersion", "coSimulation", "defaultExperiment", "modelVariables")
+    base = {k: getattr(md, k) for k in keys}
+    assert not co_simulation.supports(SimpleNamespace(**{**base, "coSimulation": None}))
+    assert not co_simulation.supports(SimpleNamespace(**{**base, "fmiVersion": "1.0"}))
+    boolean_input = SimpleNamespace(name="on", causality="input", type="Boolean", variability="discrete")
+    assert not co_simulation.supports(SimpleNamespace(**{**base, "modelVariables": [*md.modelVariables,
+                                                                                      boolean_input]}))
 
 
 def test_the_default_experiments_tolerance_is_fmpys_when_none_is_given(fmus: dict[str, Path]):
@@ -113,6 +142,18 @@ def test_the_environment_picks_fmpy_and_a_wrong_value_is_named(fmus: dict[str, P
     monkeypatch.setenv(MODEL_EXCHANGE_ENV, "fast")
     with pytest.raises(InputError, match=r"model_exchange = 'fast' \(or \$PYVALIDATE_MODEL_EXCHANGE\): "
                                        "must be 'auto' or 'fmpy'"):
+        PulseSimulator(fmus["wcbm"])
+
+
+def test_the_co_simulation_environment_variable_is_read_and_checked(fmus: dict[str, Path], monkeypatch):
+    from pyvalidate.errors import InputError
+    from pyvalidate.fmu.forced import CO_SIMULATION_ENV
+
+    monkeypatch.setenv(CO_SIMULATION_ENV, "fmpy")
+    with PulseSimulator(fmus["wcbm"]) as sim:
+        assert (sim.model_exchange, sim.co_simulation) == ("c-rhs", "fmpy")
+    monkeypatch.setenv(CO_SIMULATION_ENV, "yes")
+    with pytest.raises(InputError, match=r"co_simulation = 'yes' \(or \$PYVALIDATE_CO_SIMULATION\)"):
         PulseSimulator(fmus["wcbm"])
 
 

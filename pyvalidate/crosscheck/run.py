@@ -51,7 +51,7 @@ import numpy as np
 
 from ..errors import FMUError, ModeIdentificationError, PyvalidateError
 from ..fmu import build as fmu_build
-from ..fmu.forced import describe, model_exchange_setting
+from ..fmu.forced import describe, loop_setting
 from ..models import MODELS, Model, get_model
 from ..modes import sweep
 from ..parameters import ParameterSet
@@ -76,7 +76,8 @@ def crosscheck(targets: Sequence[Target], settings: Settings | None = None,
     t0 = time.perf_counter()
     settings = settings or Settings()
     say = progress or (lambda _msg: None)
-    model_exchange_setting()  # a bad $PYVALIDATE_MODEL_EXCHANGE stops here, not in every case
+    for interface in ("model_exchange", "co_simulation"):  # a bad $PYVALIDATE_...: here, not per case
+        loop_setting(interface)
     warm_up(workers)  # the workers' imports while the designs are planned here
     plans = [_plan(i, t, settings) for i, t in enumerate(targets)]
     tasks = [(job_key, job) for plan in plans for job_key, job in plan.tasks()]

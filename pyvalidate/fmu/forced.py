@@ -30,18 +30,22 @@ import numpy as np
 
 from ..errors import FMUError, InputError
 from ..pulse import Pulse  # the same rectangular signal as the engine's
+from .co_simulation import simulate as simulate_co_simulation
+from .co_simulation import supports as supports_co_simulation
 from .description import FMUVariables, describe, one_line
 from .instance import ExtractedFMU
 from .linearize import SimulationResult
 from .model_exchange import rhs_library, supports
 from .model_exchange import simulate as simulate_model_exchange
 
-__all__ = ["FMUVariables", "Pulse", "PulseSimulator", "describe", "model_exchange_setting", "simulate_pulses"]
+__all__ = ["FMUVariables", "Pulse", "PulseSimulator", "describe", "loop_setting", "simulate_pulses"]
 
 FMIType = Literal["ModelExchange", "CoSimulation"]
 
-#: The environment variable that picks who runs Model Exchange (``auto`` or ``fmpy``; PulseSimulator)
+#: The environment variables that pick who runs Model Exchange and Co-Simulation (``auto`` or ``fmpy``;
+#: PulseSimulator)
 MODEL_EXCHANGE_ENV = "PYVALIDATE_MODEL_EXCHANGE"
+CO_SIMULATION_ENV = "PYVALIDATE_CO_SIMULATION"
 
 
 def _signal_table(inputs: Sequence[str], pulses: Sequence[Pulse], stop_time: float) -> np.ndarray | None:
@@ -65,13 +69,16 @@ def _signal_table(inputs: Sequence[str], pulses: Sequence[Pulse], stop_time: flo
     return np.array(rows, dtype=[("time", np.float64), *((n, np.float64) for n in inputs)])
 
 
-def model_exchange_setting(value: str | None = None) -> Literal["auto", "fmpy"]:
-    """Who runs Model Exchange: ``value``, else ``$PYVALIDATE_MODEL_EXCHANGE``, else ``"auto"``; anything
-    but ``"auto"`` or ``"fmpy"`` is an InputError naming it."""
-    chosen = value if value is not None else (os.environ.get(MODEL_EXCHANGE_ENV) or "auto")
+def loop_setting(interface: Literal["model_exchange", "co_simulation"], value: str | None = None
+                 ) -> Literal["auto", "fmpy"]:
+    """Who runs ``interface``: ``value``, else its environment variable (:data:`MODEL_EXCHANGE_ENV`,
+    :data:`CO_SIMULATION_ENV`), else ``"auto"``; anything but ``"auto"`` or ``"fmpy"`` is an InputError
+    naming it."""
+    env = MODEL_EXCHANGE_ENV if interface == "model_exchange" else CO_SIMULATION_ENV
+    chosen = value if value is not None else (os.environ.get(env) or "auto")
     if chosen not in ("auto", "fmpy"):
-        raise InputError(f"model_exchange = {chosen!r} (or ${MODEL_EXCHANGE_ENV}): must be 'auto' or 'fmpy'",
-                         argument="model_exchange")
+        raise InputError(f"{interface} = {chosen!r} (or ${env}): must be 'auto' or 'fmpy'",
+                         argument=interface)
     return chosen  # type: ignore[return-value]
 
 
@@ -85,18 +92,26 @@ class PulseSimulator:
     CVode, the right-hand side in C: the same results to the bit, about ten times faster) where that
     covers the FMU and a C compiler is found, else through fmpy's ``simulate_fmu``;
     ``model_exchange="fmpy"`` always uses fmpy's (default: the environment variable
-    ``PYVALIDATE_MODEL_EXCHANGE``, else ``"auto"``). :attr:`model_exchange` says which one runs."""
+    ``PYVALIDATE_MODEL_EXCHANGE``, else ``"auto"``). Co-Simulation runs likewise go through
+    :func:`pyvalidate.fmu.co_simulation.simulate` (fmpy's loop through the raw C functions, the same
+    results to the bit) where it covers the FMU; ``co_simulation="fmpy"`` (or
+    ``PYVALIDATE_CO_SIMULATION=fmpy``) uses fmpy's. :attr:`model_exchange` and :attr:`co_simulation`
+    say which ones run."""
 
-    def __init__(self, fmu: str | os.PathLike[str], *,
-                 model_exchange: Literal["auto", "fmpy"] | None = None) -> None:
-        model_exchange = model_exchange_setting(model_exchange)
+    def __init__(self, fmu: str | os.PathLike[str], *, model_exchange: Literal["auto", "fmpy"] | None = None,
+                 co_simulation: Literal["auto", "fmpy"] | None = None) -> None:
+        model_exchange = loop_setting("model_exchange", model_exchange)
+        co_simulation = loop_setting("co_simulation", co_simulation)
         self._extracted = ExtractedFMU(fmu, model_exchange=False)
         self.path = self._extracted.path
-        self.info = FMUVariables.of(self.path, self._extracted.model_description)
-        fast = (model_exchange == "auto" and supports(self._extracted.model_description)
-                and rhs_library() is not None)
+        md = self._extracted.model_description
+        self.info = FMUVariables.of(self.path, md)
+        fast = model_exchange == "auto" and supports(md) and rhs_library() is not None
         #: ``"c-rhs"`` (pyvalidate's loop, the right-hand side in C) or ``"fmpy"``: who runs Model Exchange
         self.model_exchange: str = "c-rhs" if fast else "fmpy"
+        #: ``"pyvalidate"`` (fmpy's loop through the raw C functions) or ``"fmpy"``: who runs Co-Simulation
+        self.co_simulation: str = ("pyvalidate" if co_simulation == "auto" and supports_co_simulation(md)
+                                   else "fmpy")
 
     def __enter__(self) -> PulseSimulator:
         return self
@@ -140,6 +155,11 @@ class PulseSimulator:
                     lib, self._extracted.model_description, start_values=kwargs["start_values"],
                     input_table=kwargs["input"], output=kwargs["output"], stop_time=stop_time,
                     output_interval=output_interval, relative_tolerance=relative_tolerance)
+            elif fmi_type == "CoSimulation" and self.co_simulation == "pyvalidate":
+                result = simulate_co_simulation(
+                    lib, self._extracted.model_description, start_values=kwargs["start_values"],
+                    input_table=kwargs["input"], output=kwargs["output"], stop_time=stop_time,
+                    output_interval=output_interval)
             else:
                 result = simulate_fmu(self._extracted.dir, fmu_instance=lib,
                                       model_description=self._extracted.model_description, **kwargs)

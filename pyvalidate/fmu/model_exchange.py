@@ -25,12 +25,10 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
-import math
 import os
 import shutil
 import subprocess
 import tempfile
-from bisect import bisect_left
 from collections.abc import Mapping
 from functools import lru_cache
 from math import isclose
@@ -40,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import FMUError
+from .inputs import Inputs, continuous_real_inputs, starts_at_zero
 from .toolchain import find_compiler
 
 __all__ = ["rhs_library", "simulate", "supports"]
@@ -126,69 +125,7 @@ def supports(model_description: Any) -> bool:
         return False
     if md.numberOfEventIndicators or md.numberOfContinuousStates < 1:
         return False
-    experiment = md.defaultExperiment  # fmpy starts there; this loop starts at 0
-    if experiment is not None and experiment.startTime not in (None, 0, 0.0, "0", "0.0"):
-        return False
-    return all(v.type == "Real" and v.variability == "continuous"
-               for v in md.modelVariables if v.causality == "input")
-
-
-class _Inputs:
-    """fmpy's ``Input`` for continuous Real inputs, applied through the raw ``fmi2SetReal``: the same
-    events, the same values (fmpy's interpolation formula in Python floats), the same calls."""
-
-    def __init__(self, fmpy_input: Any, set_real: Any, component: Any) -> None:
-        self.t: list[float] | None = None if fmpy_input.t is None else [float(x) for x in fmpy_input.t]
-        if self.t is None:
-            return
-        if fmpy_input.discrete or len(fmpy_input.continuous) != 1:
-            raise FMUError("inputs other than continuous Reals are left to fmpy")
-        info = fmpy_input.continuous[0]
-        self.events = [float(x) for x in fmpy_input.t_events]
-        self.columns = [[float(x) for x in col] for col in info.table.T]
-        self.vrs, self.values, self.n = info.vrs, info.values, len(info.vrs)
-        self.set_real, self.component = set_real, component
-
-    def next_event(self, time: float) -> float:
-        if self.t is None:
-            return math.inf
-        for t in self.events:
-            if t > time and not isclose(t, time):
-                return t
-        return math.inf
-
-    def apply(self, time: float, after_event: bool = False) -> None:
-        if self.t is None:
-            return
-        values = self._interpolate(time, after_event)
-        for i, v in enumerate(values):
-            self.values[i] = v
-        status = self.set_real(self.component, self.vrs, self.n, self.values)
-        if status > 1:
-            raise FMUError(f"fmi2SetReal of the inputs failed (status {status})")
-
-    def _interpolate(self, time: float, after_event: bool) -> list[float]:
-        """``fmpy.simulation.Input.interpolate(time, t, table, discrete=False, after_event)``."""
-        t, cols = self.t, self.columns
-        assert t is not None
-        n = len(t)
-        if n < 2:
-            return cols[0]
-        i0 = bisect_left(t, time)  # numpy.searchsorted(t, time), side "left"
-        if i0 == 0:
-            return cols[0]
-        if i0 == n:
-            return cols[-1]
-        if isclose(time, t[i0]) and i0 < n - 1 and isclose(t[i0], t[i0 + 1]):
-            if after_event:
-                while i0 < n - 1 and isclose(t[i0], t[i0 + 1]):
-                    i0 += 1
-            return cols[i0]
-        i0 -= 1
-        t0, t1 = t[i0], t[i0 + 1]
-        w0 = (t1 - time) / (t1 - t0)
-        w1 = 1 - w0
-        return [w0 * a + w1 * b for a, b in zip(cols[i0], cols[i0 + 1], strict=True)]
+    return starts_at_zero(md) and continuous_real_inputs(md)
 
 
 def simulate(fmu: Any, model_description: Any, *, start_values: Mapping[str, float], input_table: Any,
@@ -220,7 +157,7 @@ def simulate(fmu: Any, model_description: Any, *, start_values: Mapping[str, flo
     left = apply_start_values(fmu, md, dict(start_values), settable=settable_in_instantiated)
     fmu.enterInitializationMode()
     left = apply_start_values(fmu, md, left, settable=settable_in_initialization_mode)
-    fast_inputs = _Inputs(inputs, fmu.dll.fmi2SetReal, fmu.component)
+    fast_inputs = Inputs(inputs, fmu.dll.fmi2SetReal, fmu.component)
     fast_inputs.apply(0.0)  # fmpy: input.apply(time), continuous and discrete (there are no discrete)
     fmu.exitInitializationMode()
     event_time_defined, event_time = _update_discrete_states(fmu)
@@ -244,7 +181,7 @@ def _update_discrete_states(fmu: Any) -> tuple[bool, float]:
     return defined, next_time
 
 
-def _loop(fmu: Any, solver: _CVode, inputs: _Inputs, out_vrs: list[int], output: list[str], stop_time: float,
+def _loop(fmu: Any, solver: _CVode, inputs: Inputs, out_vrs: list[int], output: list[str], stop_time: float,
           output_interval: float, event_time_defined: bool, event_time: float,
           needs_completed: bool) -> dict[str, np.ndarray]:
     """``fmpy.simulation.simulateME``'s simulation loop (its FMI 2 and CVode branch, events recorded
