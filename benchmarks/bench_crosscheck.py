@@ -71,38 +71,28 @@ def _split(args: argparse.Namespace) -> int:
             calls[key] += 1
 
     fmpy.simulate_fmu = simulate_fmu
-    try:  # Model Exchange with the right-hand side in C (since it exists) does not go through fmpy's
-        from pyvalidate.fmu import forced
-        real_me = forced.simulate_model_exchange
+    # Model Exchange with the right-hand side in C and Co-Simulation through the raw C calls (since they
+    # exist) do not go through fmpy's simulate_fmu
+    from pyvalidate.fmu import forced
 
-        def simulate_me(fmu: object, *a: object, **kwargs: object) -> object:
+    def timed(attr: str, label: str) -> None:
+        real_loop = getattr(forced, attr, None)
+        if real_loop is None:  # older code
+            return
+
+        def loop(fmu: object, *a: object, **kwargs: object) -> object:
             name = Path(str(fmu.unzipDirectory)).name.removeprefix("pyvalidate-fmu-").rsplit("-", 1)[0]
             c = time.process_time()
             try:
-                return real_me(fmu, *a, **kwargs)
+                return real_loop(fmu, *a, **kwargs)
             finally:
-                cpu[f"{name} ModelExchange (C rhs)"] += time.process_time() - c
-                calls[f"{name} ModelExchange (C rhs)"] += 1
+                cpu[f"{name} {label}"] += time.process_time() - c
+                calls[f"{name} {label}"] += 1
 
-        forced.simulate_model_exchange = simulate_me
-    except (ImportError, AttributeError):
-        pass
-    try:  # Co-Simulation through the raw C functions (since it exists) does not either
-        from pyvalidate.fmu import forced
-        real_cs = forced.simulate_co_simulation
+        setattr(forced, attr, loop)
 
-        def simulate_cs(fmu: object, *a: object, **kwargs: object) -> object:
-            name = Path(str(fmu.unzipDirectory)).name.removeprefix("pyvalidate-fmu-").rsplit("-", 1)[0]
-            c = time.process_time()
-            try:
-                return real_cs(fmu, *a, **kwargs)
-            finally:
-                cpu[f"{name} CoSimulation (raw C calls)"] += time.process_time() - c
-                calls[f"{name} CoSimulation (raw C calls)"] += 1
-
-        forced.simulate_co_simulation = simulate_cs
-    except (ImportError, AttributeError):
-        pass
+    timed("simulate_model_exchange", "ModelExchange (C rhs)")
+    timed("simulate_co_simulation", "CoSimulation (raw C calls)")
     targets, _ = default_targets(args.models, args.fmu_dir, build=False)
     serial = {"workers": 1} if "workers" in inspect.signature(crosscheck).parameters else {}
     load, c0, t0 = os.getloadavg()[0], time.process_time(), time.perf_counter()

@@ -33,33 +33,29 @@ def _cases(inputs: tuple[str, ...], states: tuple[str, ...]) -> list[tuple[dict[
     ]
 
 
+def _same_runs(fast: PulseSimulator, ref: PulseSimulator, **settings: object) -> None:
+    """Every case run by both simulators: the same instants and states to the bit, and not all at rest."""
+    for start, pulses in _cases(fast.info.inputs, fast.info.states):
+        a, b = (sim.simulate(start_values={"v": 4.5, **start}, pulses=pulses, output_interval=0.01,
+                             **settings) for sim in (fast, ref))
+        assert np.array_equal(a.time, b.time)
+        assert np.array_equal(a.states, b.states), (fast.path, start, pulses,
+                                                    np.max(np.abs(a.states - b.states)))
+        assert (np.max(np.abs(a.states)) > 0) == bool(start or pulses)
+
+
 @pytest.mark.parametrize("model", ["wcbm", "wcbm-cfa", "full-hands-off", "full-hands-on"])
 def test_c_rhs_run_is_fmpys_to_the_bit(fmus: dict[str, Path], model: str):
     with PulseSimulator(fmus[model]) as fast, PulseSimulator(fmus[model], model_exchange="fmpy") as ref:
         assert (fast.model_exchange, ref.model_exchange) == ("c-rhs", "fmpy")
-        for start, pulses in _cases(fast.info.inputs, fast.info.states):
-            kw = dict(start_values={"v": 4.5, **start}, pulses=pulses, stop_time=2.0, output_interval=0.01,
-                      fmi_type="ModelExchange", relative_tolerance=RTOL)
-            a, b = fast.simulate(**kw), ref.simulate(**kw)
-            assert np.array_equal(a.time, b.time)
-            assert np.array_equal(a.states, b.states), (model, start, pulses,
-                                                        np.max(np.abs(a.states - b.states)))
-            moved = np.max(np.abs(a.states)) > 0
-            assert moved == bool(start or pulses)  # the cases are not all at rest
+        _same_runs(fast, ref, stop_time=2.0, fmi_type="ModelExchange", relative_tolerance=RTOL)
 
 
 @pytest.mark.parametrize("model", ["wcbm", "wcbm-cfa", "full-hands-off", "full-hands-on"])
 def test_co_simulation_run_is_fmpys_to_the_bit(fmus: dict[str, Path], model: str):
     with PulseSimulator(fmus[model]) as fast, PulseSimulator(fmus[model], co_simulation="fmpy") as ref:
         assert (fast.co_simulation, ref.co_simulation) == ("pyvalidate", "fmpy")
-        for start, pulses in _cases(fast.info.inputs, fast.info.states):
-            kw = dict(start_values={"v": 4.5, **start}, pulses=pulses, stop_time=1.5, output_interval=0.01,
-                      fmi_type="CoSimulation")
-            a, b = fast.simulate(**kw), ref.simulate(**kw)
-            assert np.array_equal(a.time, b.time)
-            assert np.array_equal(a.states, b.states), (model, start, pulses,
-                                                        np.max(np.abs(a.states - b.states)))
-            assert (np.max(np.abs(a.states)) > 0) == bool(start or pulses)
+        _same_runs(fast, ref, stop_time=1.5, fmi_type="CoSimulation")
 
 
 def test_co_simulation_supports_names_what_its_loop_covers(fmus: dict[str, Path]):
