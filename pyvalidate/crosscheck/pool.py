@@ -22,7 +22,8 @@ from contextlib import contextmanager
 from typing import TypeVar
 
 from ..errors import InputError
-from ..study.backends import WorkerLost, _bounded, _die_with_parent, default_workers
+from ..study.backends import WorkerLost, _bounded, _die_with_parent, default_workers, quiet_worker
+from ..study.backends import start_method as study_start_method
 from .checks import FIRST_USE_IMPORTS, CaseJob, CasePart, check_case
 from .session import Sessions
 
@@ -74,7 +75,7 @@ def warm_up(workers: int | None) -> None:
 
 def start_method() -> str:
     """forkserver where the platform has it (started here, with the checks imported once), else spawn."""
-    method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+    method = study_start_method()
     if method == "forkserver":  # the workers fork from a server that imports the checks once
         multiprocessing.get_context(method).set_forkserver_preload(["__main__", __name__, *FIRST_USE_IMPORTS])
         with _ctrl_c(signal.SIG_IGN):  # the server, started now if not yet, and its children ignore it
@@ -133,13 +134,6 @@ def _ready() -> None:
 
 #: The FMUs a worker process has opened (set by the worker's initializer; None in the main process).
 _SESSIONS: Sessions | None = None
-
-
-def quiet_worker(main_pid: int) -> None:
-    """Initializer of a helper pool's worker (the report's figures): end with the main process, leave
-    Ctrl-C to it."""
-    _die_with_parent(main_pid)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _start_worker(main_pid: int) -> None:

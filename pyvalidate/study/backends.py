@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import sys
 import time
 from collections.abc import Callable, Iterable, Iterator
@@ -54,8 +55,7 @@ class _Processes(_Backend):
     """Local processes; at most ``2 * workers`` tasks in flight (bounded memory)."""
 
     def __init__(self, workers: int) -> None:
-        # forkserver: safe with the threads tqdm and numpy may have started (Python 3.14's default)
-        method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+        method = start_method()
         self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(method),
                                         initializer=_die_with_parent, initargs=(os.getpid(),))
         self.workers = workers
@@ -75,6 +75,19 @@ class _Processes(_Backend):
 
     def close(self) -> None:
         self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+def start_method() -> str:
+    """forkserver where the platform has it (safe with the threads tqdm and numpy may have started;
+    Python 3.14's default), else spawn."""
+    return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+
+
+def quiet_worker(main_pid: int) -> None:
+    """Initializer of a helper pool's worker (figures drawn in parallel): end with the main process,
+    leave Ctrl-C to it."""
+    _die_with_parent(main_pid)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _die_with_parent(main_pid: int) -> None:

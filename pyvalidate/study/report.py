@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import html
 import json
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -21,43 +24,59 @@ from ..errors import InputError
 from ..models import MODELS
 from ..modes import sweep
 from ..parameters import ParameterSet
+from .backends import quiet_worker, start_method
 from .tables import FIGURE_DIR, write_text
 
 #: Points of the reference-bicycle eigenvalue plots, from the model's lowest speed to v_max.
 EIG_POINTS = 401
 
 
-def draw_figures(out: Path, sens: dict[str, Any], corr: dict[str, Any], v_max: float = 10.0) -> list[str]:
+def draw_figures(out: Path, sens: dict[str, Any], corr: dict[str, Any], v_max: float = 10.0,
+                 workers: int = 1) -> list[str]:
     """Variance-share bars, correlation circles and reference eigenvalue plots for every model.
 
     The eigenvalue plots span the speeds of the indices: the model's ``v_min`` (0, or
-    0.2 m/s for the tire models) to ``v_max``.
+    0.2 m/s for the tire models) to ``v_max``. ``workers`` > 1 draws the models' figures on that many
+    local processes (the same files to the byte).
     """
-    from .. import plots  # matplotlib: loaded when figures are drawn
-    from . import figures
-
     fig_dir = out / FIGURE_DIR
     fig_dir.mkdir(exist_ok=True)
     params = list(sens["parameters"])
+    tasks = [(out, m, md, corr["models"][m], params, v_max) for m, md in sens["models"].items()]
+    n = max(1, min(workers, len(tasks)))
+    if n == 1:
+        return [name for task in tasks for name in _model_figures(*task)]
+    context = multiprocessing.get_context(start_method())
+    with ProcessPoolExecutor(max_workers=n, mp_context=context, initializer=quiet_worker,
+                             initargs=(os.getpid(),)) as pool:
+        futures = [pool.submit(_model_figures, *task) for task in tasks]
+        return [name for fut in futures for name in fut.result()]
+
+
+def _model_figures(out: Path, m: str, md: dict[str, Any], corr: dict[str, Any], params: list[str],
+                   v_max: float) -> list[str]:
+    """The three figures of model ``m``; returns their names (relative to ``out``)."""
+    from .. import plots  # matplotlib: loaded when figures are drawn
+    from . import figures
+
     files: list[str] = []
-    for m, md in sens["models"].items():
-        name = f"{FIGURE_DIR}/variance-{m}.png"
-        plots.save(figures.variance_shares(md["indices"], params, title=f"{m}: variance decomposition "
-                                         "(n/a: not applicable, *: partial)"), str(out / name))
+    name = f"{FIGURE_DIR}/variance-{m}.png"
+    plots.save(figures.variance_shares(md["indices"], params, title=f"{m}: variance decomposition "
+                                     "(n/a: not applicable, *: partial)"), str(out / name))
+    files.append(name)
+    name = f"{FIGURE_DIR}/correlation-{m}.png"
+    plots.save(figures.correlation_circles(corr, params,
+                                           title=f"{m}: Pearson correlation (area ~ |rho|, red > 0)"),
+               str(out / name))
+    files.append(name)
+    if m in MODELS:
+        name = f"{FIGURE_DIR}/eig-{m}.png"
+        model = MODELS[m]
+        speeds = np.linspace(float(getattr(model, "v_min", 0.0)), v_max, EIG_POINTS)
+        sw = sweep(model, ParameterSet.benchmark(), speeds)
+        plots.save(plots.eigenvalues_vs_speed(sw, title=f"{m}: reference bicycle (Meijaard 2007), "
+                                              "self-stable speeds shaded"), str(out / name))
         files.append(name)
-        name = f"{FIGURE_DIR}/correlation-{m}.png"
-        plots.save(figures.correlation_circles(corr["models"][m], params,
-                                             title=f"{m}: Pearson correlation (area ~ |rho|, red > 0)"),
-                   str(out / name))
-        files.append(name)
-        if m in MODELS:
-            name = f"{FIGURE_DIR}/eig-{m}.png"
-            model = MODELS[m]
-            speeds = np.linspace(float(getattr(model, "v_min", 0.0)), v_max, EIG_POINTS)
-            sw = sweep(model, ParameterSet.benchmark(), speeds)
-            plots.save(plots.eigenvalues_vs_speed(sw, title=f"{m}: reference bicycle (Meijaard 2007), "
-                                                  "self-stable speeds shaded"), str(out / name))
-            files.append(name)
     return files
 
 

@@ -44,7 +44,7 @@ from ..sensitivity import (
 )
 from ..variants import applicable
 from . import report, tables
-from .backends import _Backend, make_backend
+from .backends import _Backend, _Processes, make_backend
 from .config import StudyConfig
 from .machine import peak_rss
 from .results import (
@@ -144,11 +144,13 @@ def run_study(config: StudyConfig, out: str | Path, *, workers: int | str | None
     t_start = t_backend = time.perf_counter()
     backend = make_backend(workers, scheduler, client)  # a bad scheduler fails here, before any file
     backend_startup = time.perf_counter() - t_backend
+    # the figures on as many local processes as the evaluation had (one where it ran on Dask or here)
+    figure_workers = backend.workers if isinstance(backend, _Processes) else 1
     try:
         results = _compute(config, out, backend, backend_startup, resume, stale, progress, on_chunk)
     finally:
         backend.close()
-    _write_all(results, figures, t_start)
+    _write_all(results, figures, t_start, figure_workers)
     return results
 
 
@@ -183,12 +185,12 @@ def _compute(config: StudyConfig, out: Path, backend: _Backend, backend_startup:
                         chunks_reused=plan.reused, chunks_computed=len(plan.tasks))
 
 
-def _write_all(results: StudyResults, figures: bool, t_start: float) -> None:
+def _write_all(results: StudyResults, figures: bool, t_start: float, figure_workers: int) -> None:
     """:func:`write_outputs`; a failure says that every chunk is saved (a resumed run writes the same
     tables)."""
     hint = f"every chunk is saved in {str(results.out / CHUNK_DIR)!r}: make room and run again with --resume"
     try:
-        write_outputs(results, figures=figures, t_start=t_start)
+        write_outputs(results, figures=figures, t_start=t_start, figure_workers=figure_workers)
     except OutputError as exc:
         raise OutputError(f"{exc}; {hint}") from None
     except OSError as exc:
@@ -329,13 +331,15 @@ def _progress_bar(total: int, initial: int, enabled: bool, desc: str, unit: str)
                 disable=not enabled, desc=desc, dynamic_ncols=True, smoothing=0.1)
 
 
-def write_outputs(res: StudyResults, figures: bool = True, t_start: float | None = None) -> list[str]:
-    """Write every output file of ``res`` into ``res.out``; returns the file names (relative)."""
+def write_outputs(res: StudyResults, figures: bool = True, t_start: float | None = None,
+                  figure_workers: int = 1) -> list[str]:
+    """Write every output file of ``res`` into ``res.out``; returns the file names (relative).
+    ``figure_workers``: local processes the figures are drawn on (the same files for any number)."""
     out = res.out
     files, sens, corr = tables.write_tables(res)
     t = time.perf_counter()
     if figures:
-        files += report.draw_figures(out, sens, corr, v_max=res.config.v_max)
+        files += report.draw_figures(out, sens, corr, v_max=res.config.v_max, workers=figure_workers)
     res.timings["figures"] = time.perf_counter() - t
     if t_start is not None:
         res.timings["total"] = time.perf_counter() - t_start
