@@ -11,7 +11,6 @@ input derivatives), through the raw C functions, so its samples are fmpy's to th
 
 from __future__ import annotations
 
-import ctypes
 from collections.abc import Mapping
 from math import isclose
 from typing import Any
@@ -19,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import FMUError
-from .inputs import Inputs, continuous_real_inputs, starts_at_zero
+from .inputs import Inputs, Samples, continuous_real_inputs, initialize, starts_at_zero
 
 __all__ = ["simulate", "supports"]
 
@@ -39,52 +38,25 @@ def simulate(fmu: Any, model_description: Any, *, start_values: Mapping[str, flo
     runs it; the caller frees the instance. Returns the columns ``"time"`` and ``output`` at every
     communication point (the output grid and the input edges between, as fmpy records them). Only for
     FMUs that :func:`supports`; raises FMUError where fmpy would raise."""
-    from fmpy.simulation import (
-        Input,
-        apply_start_values,
-        settable_in_initialization_mode,
-        settable_in_instantiated,
-    )
-
     md = model_description
     experiment = md.defaultExperiment
     tolerance = (float(experiment.tolerance) if experiment is not None and experiment.tolerance is not None
                  else None)  # simulate_fmu's relative_tolerance, given to the FMU
-    inputs = Inputs(Input(fmu=fmu, modelDescription=md, signals=input_table), fmu.dll.fmi2SetReal,
-                    fmu.component)
-    time = 0.0
-    fmu.setupExperiment(tolerance=tolerance, startTime=time, stopTime=stop_time)
-    left = apply_start_values(fmu, md, dict(start_values), settable=settable_in_instantiated)
-    fmu.enterInitializationMode()
-    left = apply_start_values(fmu, md, left, settable=settable_in_initialization_mode)
-    inputs.apply(time)
-    fmu.exitInitializationMode()
-    if left:
-        raise FMUError("The start values for the following variables could not be set: " + ", ".join(left))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    rows = _loop(fmu, inputs, [vr[n] for n in output], stop_time, output_interval,
-                 bool(md.coSimulation.canHandleVariableCommunicationStepSize))
+    inputs = initialize(fmu, md, start_values, input_table, stop_time, tolerance)
+    samples = Samples(fmu, md, output)
+    _loop(fmu, inputs, samples, stop_time, output_interval,
+          bool(md.coSimulation.canHandleVariableCommunicationStepSize))
     fmu.terminate()
-    table = np.array(rows, dtype=float).reshape(len(rows), len(output) + 1)
-    return {"time": table[:, 0], **{name: table[:, i + 1] for i, name in enumerate(output)}}
+    return samples.columns()
 
 
-def _loop(fmu: Any, inputs: Inputs, out_vrs: list[int], stop_time: float, output_interval: float,
-          variable_step: bool) -> list[tuple[float, ...]]:
+def _loop(fmu: Any, inputs: Inputs, samples: Samples, stop_time: float, output_interval: float,
+          variable_step: bool) -> None:
     """``fmpy.simulation.simulateCS``'s loop (FMI 2): the inputs after their edges at each communication
     point, ``fmi2DoStep`` to the next output instant or input edge, a sample after every step."""
-    get_real, do_step, component = fmu.dll.fmi2GetReal, fmu.dll.fmi2DoStep, fmu.component
-    n_out = len(out_vrs)
-    refs, buf = (ctypes.c_uint32 * n_out)(*out_vrs), (ctypes.c_double * n_out)()
-
-    def sample(t: float) -> None:
-        if get_real(component, refs, n_out, buf) > 1:
-            raise FMUError("fmi2GetReal of the outputs failed")
-        rows.append((t, *buf))
-
-    rows: list[tuple[float, ...]] = []
+    do_step, component = fmu.dll.fmi2DoStep, fmu.component
     time, n_steps = 0.0, 0
-    sample(time)
+    samples.take(time)
     while not (time > stop_time or isclose(time, stop_time)):
         next_regular = (n_steps + 1) * output_interval  # start_time 0
         point = next_regular
@@ -100,7 +72,6 @@ def _loop(fmu: Any, inputs: Inputs, out_vrs: list[int], stop_time: float, output
         if status > 1:  # fmpy: an exception (after a Discard, the FMU's last successful time)
             raise FMUError(f"fmi2DoStep at t = {time:g} s failed (status {status})")
         time = point
-        sample(time)
+        samples.take(time)
         if isclose(time, next_regular):
             n_steps += 1
-    return rows

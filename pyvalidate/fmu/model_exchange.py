@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import FMUError
-from .inputs import Inputs, continuous_real_inputs, starts_at_zero
+from .inputs import Inputs, Samples, continuous_real_inputs, initialize, starts_at_zero
 from .toolchain import find_compiler
 
 __all__ = ["rhs_library", "simulate", "supports"]
@@ -136,13 +136,6 @@ def simulate(fmu: Any, model_description: Any, *, start_values: Mapping[str, flo
     output=output, fmu_instance=fmu)`` runs it; the caller frees the instance. Returns the columns
     ``"time"`` and ``output`` sampled on the regular output grid. Only for FMUs that :func:`supports`;
     raises FMUError (or fmpy's exception) where fmpy would raise."""
-    from fmpy.simulation import (
-        Input,
-        apply_start_values,
-        settable_in_initialization_mode,
-        settable_in_instantiated,
-    )
-
     lib = rhs_library()
     if lib is None:
         raise FMUError("the C right-hand side is not available (no C compiler)")
@@ -152,22 +145,14 @@ def simulate(fmu: Any, model_description: Any, *, start_values: Mapping[str, flo
     if rtol is None and experiment is not None and experiment.tolerance is not None:
         rtol = float(experiment.tolerance)  # fmpy's simulate_fmu, then simulateME's 1e-5
     rtol = 1e-5 if rtol is None else rtol
-    fmu.setupExperiment(startTime=0.0, stopTime=stop_time)
-    inputs = Input(fmu, md, input_table)
-    left = apply_start_values(fmu, md, dict(start_values), settable=settable_in_instantiated)
-    fmu.enterInitializationMode()
-    left = apply_start_values(fmu, md, left, settable=settable_in_initialization_mode)
-    fast_inputs = Inputs(inputs, fmu.dll.fmi2SetReal, fmu.component)
-    fast_inputs.apply(0.0)  # fmpy: input.apply(time), continuous and discrete (there are no discrete)
-    fmu.exitInitializationMode()
+    inputs = initialize(fmu, md, start_values, input_table, stop_time)
     event_time_defined, event_time = _update_discrete_states(fmu)
     fmu.enterContinuousTimeMode()
-    if left:
-        raise FMUError("The start values for the following variables could not be set: " + ", ".join(left))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
+    samples = Samples(fmu, md, output)
     with _CVode(fmu, lib, md.numberOfContinuousStates, rtol, max_step=stop_time / 50.0) as solver:
-        return _loop(fmu, solver, fast_inputs, [vr[n] for n in output], output, stop_time, output_interval,
-                     event_time_defined, event_time, bool(md.modelExchange.needsCompletedIntegratorStep))
+        _loop(fmu, solver, inputs, samples, stop_time, output_interval, event_time_defined, event_time,
+              bool(md.modelExchange.needsCompletedIntegratorStep))
+    return samples.columns()
 
 
 def _update_discrete_states(fmu: Any) -> tuple[bool, float]:
@@ -181,27 +166,19 @@ def _update_discrete_states(fmu: Any) -> tuple[bool, float]:
     return defined, next_time
 
 
-def _loop(fmu: Any, solver: _CVode, inputs: Inputs, out_vrs: list[int], output: list[str], stop_time: float,
-          output_interval: float, event_time_defined: bool, event_time: float,
-          needs_completed: bool) -> dict[str, np.ndarray]:
+def _loop(fmu: Any, solver: _CVode, inputs: Inputs, samples: Samples, stop_time: float,
+          output_interval: float, event_time_defined: bool, event_time: float, needs_completed: bool) -> None:
     """``fmpy.simulation.simulateME``'s simulation loop (its FMI 2 and CVode branch, events recorded
     only on the regular grid); ``needs_completed``: the description's ``needsCompletedIntegratorStep``
     (FMI 2's default is true), whether ``fmi2CompletedIntegratorStep`` is called after each step."""
-    get_real = fmu.dll.fmi2GetReal
     set_time = fmu.dll.fmi2SetTime
     completed = fmu.dll.fmi2CompletedIntegratorStep
     enter_event, terminate = ctypes.c_int(0), ctypes.c_int(0)
     component = fmu.component
-    n_out = len(out_vrs)
-    out_refs = (ctypes.c_uint32 * n_out)(*out_vrs)
-    out_buf = (ctypes.c_double * n_out)()
-    rows: list[tuple[float, ...]] = []
     time, n_steps, next_regular = 0.0, 0, 0.0
     while True:
         if isclose(time, next_regular):
-            if get_real(component, out_refs, n_out, out_buf) > 1:
-                raise FMUError("fmi2GetReal of the outputs failed")
-            rows.append((time, *out_buf))
+            samples.take(time)
         if time > stop_time or isclose(time, stop_time):
             break
         next_regular = (n_steps + 1) * output_interval  # start_time 0
@@ -236,8 +213,6 @@ def _loop(fmu: Any, solver: _CVode, inputs: Inputs, out_vrs: list[int], output: 
             fmu.enterContinuousTimeMode()
             solver.reset(time)
     fmu.terminate()
-    table = np.array(rows, dtype=float).reshape(len(rows), n_out + 1)
-    return {"time": table[:, 0], **{name: table[:, i + 1] for i, name in enumerate(output)}}
 
 
 class _CVode:
