@@ -22,12 +22,12 @@ from contextlib import contextmanager
 from typing import TypeVar
 
 from ..errors import InputError
-from ..study.backends import WorkerLost, _bounded, _die_with_parent, default_workers, quiet_worker
+from ..study.backends import WorkerLost, _bounded, _die_with_parent, default_workers
 from ..study.backends import start_method as study_start_method
 from .checks import FIRST_USE_IMPORTS, CaseJob, CasePart, check_case
 from .session import Sessions
 
-__all__ = ["WorkerLost", "quiet_worker", "resolve_workers", "run_jobs", "start_method", "warm_up"]
+__all__ = ["WorkerLost", "resolve_workers", "run_jobs", "start_method", "warm_up"]
 
 K = TypeVar("K", bound=Hashable)
 

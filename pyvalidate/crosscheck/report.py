@@ -4,11 +4,8 @@ from __future__ import annotations
 
 import json
 import math
-import multiprocessing
-import os
 import platform
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +13,8 @@ import numpy as np
 from .._io import write_text_atomic
 from .._version import __version__
 from ..errors import InputError
-from .pool import quiet_worker, resolve_workers, start_method
+from ..study.backends import map_local
+from .pool import resolve_workers
 from .results import (
     CVODE_RTOL,
     EIG_RTOL,
@@ -75,15 +73,8 @@ def write_report(report: CrosscheckReport, out: Path, workers: int | None = 1) -
 
 def _model_sections(models: list[ModelCrosscheck], out: Path, workers: int | None) -> list[list[str]]:
     """Each model's section, its figures drawn here or on worker processes (the largest models first)."""
-    n = resolve_workers(workers, len(models))
-    if n == 1:
-        return [_model_section(m, out) for m in models]
-    context = multiprocessing.get_context(start_method())
-    with ProcessPoolExecutor(max_workers=n, mp_context=context, initializer=quiet_worker,
-                             initargs=(os.getpid(),)) as pool:
-        order = sorted(range(len(models)), key=lambda i: -_size(models[i]))
-        futures = {i: pool.submit(_model_section, models[i], out) for i in order}
-        return [futures[i].result() for i in range(len(models))]
+    return map_local(_model_section, [(m, out) for m in models], resolve_workers(workers, len(models)),
+                     first=lambda args: _size(args[0]))
 
 
 def _size(m: ModelCrosscheck) -> int:

@@ -83,9 +83,23 @@ def start_method() -> str:
     return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
 
 
-def quiet_worker(main_pid: int) -> None:
-    """Initializer of a helper pool's worker (figures drawn in parallel): end with the main process,
-    leave Ctrl-C to it."""
+def map_local(fn: Callable[..., Any], calls: list[tuple[Any, ...]], workers: int,
+              first: Callable[[tuple[Any, ...]], float] | None = None) -> list[Any]:
+    """``[fn(*args) for args in calls]``, on up to ``workers`` local processes (in this process for one):
+    the results in the order of ``calls``, submitted by ``first`` (the largest key first) if given. The
+    workers end with this process and leave Ctrl-C to it. For short side work such as figures."""
+    n = max(1, min(workers, len(calls)))
+    if n == 1:
+        return [fn(*args) for args in calls]
+    order = sorted(range(len(calls)), key=lambda i: -first(calls[i])) if first else range(len(calls))
+    with ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context(start_method()),
+                             initializer=_quiet_worker, initargs=(os.getpid(),)) as pool:
+        futures = {i: pool.submit(fn, *calls[i]) for i in order}
+        return [futures[i].result() for i in range(len(calls))]
+
+
+def _quiet_worker(main_pid: int) -> None:
+    """Initializer of :func:`map_local`'s workers: end with the main process, leave Ctrl-C to it."""
     _die_with_parent(main_pid)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 

@@ -11,9 +11,6 @@ from __future__ import annotations
 
 import html
 import json
-import multiprocessing
-import os
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +21,7 @@ from ..errors import InputError
 from ..models import MODELS
 from ..modes import sweep
 from ..parameters import ParameterSet
-from .backends import quiet_worker, start_method
+from .backends import map_local
 from .tables import FIGURE_DIR, write_text
 
 #: Points of the reference-bicycle eigenvalue plots, from the model's lowest speed to v_max.
@@ -43,14 +40,7 @@ def draw_figures(out: Path, sens: dict[str, Any], corr: dict[str, Any], v_max: f
     fig_dir.mkdir(exist_ok=True)
     params = list(sens["parameters"])
     tasks = [(out, m, md, corr["models"][m], params, v_max) for m, md in sens["models"].items()]
-    n = max(1, min(workers, len(tasks)))
-    if n == 1:
-        return [name for task in tasks for name in _model_figures(*task)]
-    context = multiprocessing.get_context(start_method())
-    with ProcessPoolExecutor(max_workers=n, mp_context=context, initializer=quiet_worker,
-                             initargs=(os.getpid(),)) as pool:
-        futures = [pool.submit(_model_figures, *task) for task in tasks]
-        return [name for fut in futures for name in fut.result()]
+    return [name for names in map_local(_model_figures, tasks, workers) for name in names]
 
 
 def _model_figures(out: Path, m: str, md: dict[str, Any], corr: dict[str, Any], params: list[str],
