@@ -100,65 +100,100 @@ class SobolIndices:
 
 def sobol_indices(parameters: Sequence[DesignParameter], Y: np.ndarray, num_resamples: int,
                   conf_level: float, seed: int) -> SobolIndices:
-    """SALib ``analyze.sobol`` (second order) on outputs ``Y`` in Saltelli order, all finite.
+    """SALib's ``analyze.sobol`` (second order) on outputs ``Y`` in Saltelli order, all finite.
 
-    The higher-order share ``1 - sum S1 - sum S2`` gets its confidence interval from
-    the same bootstrap resamples as SALib's (same seed, same estimators).
-    """
-    from SALib.analyze import sobol as salib_analyze
-
-    prob = problem(parameters)
-    D = len(parameters)
-    Y = np.asarray(Y, dtype=float)
-    if Y.size % (2 * D + 2) or not np.all(np.isfinite(Y)):
-        raise ValueError("Y must be finite and hold whole Saltelli base points")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        S = salib_analyze.analyze(prob, Y, calc_second_order=True, num_resamples=num_resamples,
-                                  conf_level=conf_level, seed=seed)
-        higher_conf = _higher_order_conf(Y, D, num_resamples, conf_level, seed)
-    constant = 0
-    for w in caught:  # SALib warns (and returns 0) when a resample happens to be constant
-        if issubclass(w.category, UserWarning) and str(w.message).startswith(_SALIB_CONSTANT):
-            constant += 1
-        else:
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    S1, S2 = np.asarray(S["S1"]), np.asarray(S["S2"])
-    higher = float(1.0 - np.sum(S1) - np.nansum(np.triu(S2, 1)))
-    return SobolIndices(S1, np.asarray(S["S1_conf"]), np.asarray(S["ST"]), np.asarray(S["ST_conf"]), S2,
-                        np.asarray(S["S2_conf"]), higher, higher_conf, Y.size // (2 * D + 2), constant)
-
-
-def _higher_order_conf(Y: np.ndarray, D: int, num_resamples: int, conf_level: float, seed: int,
-                       block: int = 16) -> float:
-    """Bootstrap half-width of ``1 - sum S1 - sum S2`` on the resamples ``analyze.sobol`` draws.
-
-    SALib's estimators (Saltelli 2010 for S1, Saltelli 2002 for S2) summed in closed
-    form, ``1 - sum S1 - sum S2 = 1 + (D - 2) sum S1 - sum_{j<k} V_jk`` with
-    ``sum_{j<k} BA_j AB_k = sum_k AB_k sum_{j<k} BA_j``, vectorised over resamples in
-    blocks of ``block`` (memory ``N x block x D``).
+    The estimates are SALib's own estimator functions on the standardised outputs, as
+    ``analyze.sobol`` calls them; the bootstrap confidence half-widths repeat its loop on the
+    same resamples with the work that does not depend on the parameter done once
+    (:func:`_bootstrap`): equal to ``analyze.sobol`` to the bit at about a tenth of its CPU
+    (``tests/test_study.py``). The higher-order share ``1 - sum S1 - sum S2`` gets its
+    confidence interval from the same resamples.
     """
     from SALib.analyze import sobol as salib_analyze
     from scipy.stats import norm
 
+    D = len(parameters)
+    Y = np.asarray(Y, dtype=float)
+    if Y.size % (2 * D + 2) or not np.all(np.isfinite(Y)):
+        raise ValueError("Y must be finite and hold whole Saltelli base points")
     N = Y.size // (2 * D + 2)
-    Yn = (Y - Y.mean()) / Y.std()  # SALib standardises the outputs first
-    A, B, AB, BA = salib_analyze.separate_output_values(Yn, D, N, True)
-    r = np.random.default_rng(seed).integers(N, size=(N, num_resamples))  # as analyze.sobol draws them
-    boot = np.empty(num_resamples)
-    eps = np.finfo(float).eps
-    for s in range(0, num_resamples, block):
-        idx = r[:, s:s + block]
-        a, b, ab, ba = A[idx], B[idx], AB[idx], BA[idx]               # (N, k) and (N, k, D)
-        var = np.var(np.concatenate([a, b]), axis=0)                  # (k,)
-        s1 = np.mean(b[..., None] * (ab - a[..., None]), axis=0)      # (k, D), times var
-        below = np.cumsum(ba, axis=-1) - ba                           # sum_{j<k} BA_j, at k
-        v = np.mean(np.sum(ab * below, axis=-1), axis=0) - D * (D - 1) / 2 * np.mean(a * b, axis=0)
-        with np.errstate(divide="ignore", invalid="ignore"):          # constant resample: NaN, left out
-            boot[s:s + block] = np.where(var > eps, 1.0 + ((D - 2) * s1.sum(axis=-1) - v) / var, np.nan)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        Yn = (Y - Y.mean()) / Y.std()  # as analyze.sobol standardises them
+        A, B, AB, BA = salib_analyze.separate_output_values(Yn, D, N, True)
+        S1 = np.array([salib_analyze.first_order(A, AB[:, j], B) for j in range(D)], dtype=float)
+        ST = np.array([salib_analyze.total_order(A, AB[:, j], B) for j in range(D)], dtype=float)
+        S2 = np.full((D, D), np.nan)
+        for j, k in zip(*np.triu_indices(D, 1), strict=True):
+            S2[j, k] = salib_analyze.second_order(A, AB[:, j], AB[:, k], BA[:, j], B)
+    constant = 0
+    for w in caught:  # SALib warns (and returns 0) when the outputs it is given are constant
+        if issubclass(w.category, UserWarning) and str(w.message).startswith(_SALIB_CONSTANT):
+            constant += 1
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    r = np.random.default_rng(seed).integers(N, size=(N, num_resamples))  # analyze.sobol's draw
+    boot = _bootstrap(A, B, AB, BA, r)
     z = norm.ppf(0.5 + conf_level / 2)
-    ok = np.isfinite(boot)
-    return float(z * np.std(boot[ok], ddof=1)) if ok.sum() >= 2 else math.nan
+    S1_conf = np.where(boot.spread != 0.0, z * boot.s1.std(axis=1, ddof=1), 0.0)
+    ST_conf = np.where(boot.spread != 0.0, z * boot.st.std(axis=1, ddof=1), 0.0)
+    S2_conf = np.full((D, D), np.nan)
+    S2_conf[np.triu_indices(D, 1)] = z * boot.s2.std(axis=1, ddof=1)
+    higher = float(1.0 - np.sum(S1) - np.nansum(np.triu(S2, 1)))
+    ok = boot.var > np.finfo(float).eps  # a constant resample's estimates are SALib's zeros: left out
+    h = 1.0 - boot.s1.sum(axis=0)[ok] - boot.s2.sum(axis=0)[ok]
+    higher_conf = float(z * np.std(h, ddof=1)) if h.size >= 2 else math.nan
+    return SobolIndices(S1, S1_conf, ST, ST_conf, S2, S2_conf, higher, higher_conf, N,
+                        constant + boot.constant_estimates)
+
+
+@dataclass
+class _Resampled:
+    """Bootstrap estimates of one output: ``s1``, ``st`` (D, R), ``s2`` (D (D - 1) / 2, R)."""
+
+    s1: np.ndarray
+    st: np.ndarray
+    s2: np.ndarray
+    var: np.ndarray        # (R,) variance of each resample's A and B outputs
+    spread: float          # peak-to-peak of all resampled A and B outputs (0: SALib's conf is 0)
+    constant_estimates: int
+
+
+def _bootstrap(A: np.ndarray, B: np.ndarray, AB: np.ndarray, BA: np.ndarray, r: np.ndarray) -> _Resampled:
+    """``analyze.sobol``'s bootstrap estimates on the resamples ``r`` (N, R), to the bit.
+
+    SALib gathers ``A[r]`` and ``B[r]`` and takes the variance of their union again for each
+    of its ``2 D + D (D - 1) / 2`` resampled estimates (Saltelli 2010's first-order and total
+    estimators, Saltelli 2002's second-order one); here that is done once and each estimate
+    is the same element-wise expression, reduced along the same axis, as in
+    ``SALib.analyze.sobol.first_order``, ``total_order`` and ``second_order``.
+    """
+    D = AB.shape[1]
+    Ar, Br = A[r], B[r]
+    y = np.r_[Ar, Br]
+    spread = float(np.ptp(y))
+    pairs = list(zip(*np.triu_indices(D, 1), strict=True))
+    R = r.shape[1]
+    if spread <= np.finfo(float).eps:  # SALib warns and returns zeros for every resampled estimate
+        zeros = np.zeros((D, R))
+        return _Resampled(zeros, zeros, np.zeros((len(pairs), R)), np.zeros(R), spread, 2 * D + len(pairs))
+    var = np.var(y, axis=0)
+    where = var > np.finfo(float).eps
+
+    def ratio(num: np.ndarray) -> np.ndarray:
+        return np.divide(num, var, out=np.zeros_like(var), where=where)
+
+    ABr = [AB[r, j] for j in range(D)]
+    s1 = np.array([ratio(np.mean(Br * (ABr[j] - Ar), axis=0)) for j in range(D)])
+    st = np.array([ratio(0.5 * np.mean((Ar - ABr[j]) ** 2, axis=0)) for j in range(D)])
+    AB0 = Ar * Br
+    s2 = np.empty((len(pairs), R))
+    BAr = None
+    for i, (j, k) in enumerate(pairs):
+        if k == j + 1:
+            BAr = BA[r, j]
+        s2[i] = ratio(np.mean(BAr * ABr[k] - AB0, axis=0)) - s1[j] - s1[k]
+    return _Resampled(s1, st, s2, var, spread, 0)
 
 
 def pearson(X: np.ndarray, y: np.ndarray) -> np.ndarray:
