@@ -147,6 +147,10 @@ def sobol_indices(parameters: Sequence[DesignParameter], Y: np.ndarray, num_resa
                         constant + boot.constant_estimates)
 
 
+#: Memory for the resampled cross-sampled outputs of one block of bootstrap resamples.
+BOOTSTRAP_BLOCK_BYTES = 16 * 2**20
+
+
 @dataclass
 class _Resampled:
     """Bootstrap estimates of one output: ``s1``, ``st`` (D, R), ``s2`` (D (D - 1) / 2, R)."""
@@ -159,41 +163,58 @@ class _Resampled:
     constant_estimates: int
 
 
-def _bootstrap(A: np.ndarray, B: np.ndarray, AB: np.ndarray, BA: np.ndarray, r: np.ndarray) -> _Resampled:
+def _bootstrap(A: np.ndarray, B: np.ndarray, AB: np.ndarray, BA: np.ndarray, r: np.ndarray,
+               block_bytes: int | None = None) -> _Resampled:
     """``analyze.sobol``'s bootstrap estimates on the resamples ``r`` (N, R), to the bit.
 
     SALib gathers ``A[r]`` and ``B[r]`` and takes the variance of their union again for each
     of its ``2 D + D (D - 1) / 2`` resampled estimates (Saltelli 2010's first-order and total
     estimators, Saltelli 2002's second-order one); here that is done once and each estimate
-    is the same element-wise expression, reduced along the same axis, as in
-    ``SALib.analyze.sobol.first_order``, ``total_order`` and ``second_order``.
+    is the same element-wise expression, reduced along the same axis (the N rows, one column
+    per resample), as in ``SALib.analyze.sobol.first_order``, ``total_order`` and
+    ``second_order``. The resamples go in blocks of at least two columns (a column's sum does
+    not depend on its neighbours) so that the ``D`` gathered outputs stay within ``block_bytes``
+    (default :data:`BOOTSTRAP_BLOCK_BYTES`).
     """
-    D = AB.shape[1]
-    Ar, Br = A[r], B[r]
-    y = np.r_[Ar, Br]
-    spread = float(np.ptp(y))
-    pairs = list(zip(*np.triu_indices(D, 1), strict=True))
+    N, D = AB.shape
     R = r.shape[1]
+    pairs = list(zip(*np.triu_indices(D, 1), strict=True))
+    Ar, Br = A[r], B[r]
+    spread = float(max(Ar.max(), Br.max()) - min(Ar.min(), Br.min()))  # np.ptp(np.r_[A[r], B[r]])
     if spread <= np.finfo(float).eps:  # SALib warns and returns zeros for every resampled estimate
         zeros = np.zeros((D, R))
         return _Resampled(zeros, zeros, np.zeros((len(pairs), R)), np.zeros(R), spread, 2 * D + len(pairs))
-    var = np.var(y, axis=0)
+    out = _Resampled(np.empty((D, R)), np.empty((D, R)), np.empty((len(pairs), R)), np.empty(R), spread, 0)
+    per_block = max(2, (block_bytes or BOOTSTRAP_BLOCK_BYTES) // (8 * N * D))
+    for cols in np.array_split(np.arange(R), max(1, R // per_block)):
+        cut = slice(cols[0], cols[-1] + 1)  # C order, as SALib's r: the sums run down each column
+        _bootstrap_block(A, B, AB, BA, np.ascontiguousarray(r[:, cut]), pairs, out, cut)
+    return out
+
+
+def _bootstrap_block(A: np.ndarray, B: np.ndarray, AB: np.ndarray, BA: np.ndarray, r: np.ndarray,
+                     pairs: list[tuple[int, int]], out: _Resampled, cols: slice) -> None:
+    """The estimates of the resamples ``r`` (N, k) into the columns ``cols`` of ``out``."""
+    D = AB.shape[1]
+    Ar, Br = A[r], B[r]
+    var = np.var(np.r_[Ar, Br], axis=0)
     where = var > np.finfo(float).eps
+    out.var[cols] = var
 
     def ratio(num: np.ndarray) -> np.ndarray:
         return np.divide(num, var, out=np.zeros_like(var), where=where)
 
     ABr = [AB[r, j] for j in range(D)]
-    s1 = np.array([ratio(np.mean(Br * (ABr[j] - Ar), axis=0)) for j in range(D)])
-    st = np.array([ratio(0.5 * np.mean((Ar - ABr[j]) ** 2, axis=0)) for j in range(D)])
+    s1 = out.s1[:, cols]
+    for j in range(D):
+        s1[j] = ratio(np.mean(Br * (ABr[j] - Ar), axis=0))
+        out.st[j, cols] = ratio(0.5 * np.mean((Ar - ABr[j]) ** 2, axis=0))
     AB0 = Ar * Br
-    s2 = np.empty((len(pairs), R))
-    BAr = None
+    BAr = None  # set at each j's first pair (j, j + 1)
     for i, (j, k) in enumerate(pairs):
         if k == j + 1:
             BAr = BA[r, j]
-        s2[i] = ratio(np.mean(BAr * ABr[k] - AB0, axis=0)) - s1[j] - s1[k]
-    return _Resampled(s1, st, s2, var, spread, 0)
+        out.s2[i, cols] = ratio(np.mean(BAr * ABr[k] - AB0, axis=0)) - s1[j] - s1[k]
 
 
 def pearson(X: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -16,6 +16,7 @@ import pytest
 from SALib.analyze import sobol as salib_analyze
 from scipy.stats import norm
 
+from pyvalidate import sensitivity
 from pyvalidate.design import DesignParameter
 from pyvalidate.sensitivity import problem, saltelli_sample, sobol_indices
 
@@ -43,10 +44,14 @@ def _ishigami(base: int) -> tuple[list[DesignParameter], np.ndarray]:
     return params, np.sin(X[:, 0]) + 7.0 * np.sin(X[:, 1]) ** 2 + 0.1 * X[:, 2] ** 4 * np.sin(X[:, 0])
 
 
-@pytest.mark.parametrize("case, base, resamples, seed", [(_ishigami, 1024, 100, 7),
-                                                         (_eight_parameter_output, 256, 100, 5),
-                                                         (_eight_parameter_output, 128, 37, 11)])
-def test_sobol_indices_equal_salib_analyze_to_the_bit(case, base, resamples, seed):
+@pytest.mark.parametrize("case, base, resamples, seed, block_bytes", [
+    (_ishigami, 1024, 100, 7, None),
+    (_eight_parameter_output, 256, 100, 5, None),
+    (_eight_parameter_output, 128, 37, 11, 1),  # resamples in blocks of two or three columns
+])
+def test_sobol_indices_equal_salib_analyze_to_the_bit(case, base, resamples, seed, block_bytes, monkeypatch):
+    if block_bytes is not None:
+        monkeypatch.setattr(sensitivity, "BOOTSTRAP_BLOCK_BYTES", block_bytes)
     params, Y = case(base)
     ours = sobol_indices(params, Y, resamples, 0.95, seed)
     salib = salib_analyze.analyze(problem(params), Y, calc_second_order=True, num_resamples=resamples,
