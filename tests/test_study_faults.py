@@ -39,6 +39,8 @@ def _no_figures(monkeypatch):
     """The studies of this file draw no figures (about 1.5 s a run): each test checks chunks, messages
     and tables. A study's figures and report: tests/test_study.py, tests/test_run.py."""
     monkeypatch.setattr(study_report, "draw_figures", lambda *_args, **_kwargs: [])
+    monkeypatch.setattr(study_report, "study_figure_calls", lambda *_args, **_kwargs: [])
+    monkeypatch.setattr(study_report, "eig_figure_calls", lambda *_args, **_kwargs: [])
 
 
 def cli(capsys, *argv: str) -> tuple[int, str, str]:

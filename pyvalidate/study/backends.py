@@ -83,23 +83,58 @@ def start_method() -> str:
     return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
 
 
+class SidePool:
+    """Short side work (figures, tables) on up to ``workers`` local processes, each call submitted as
+    soon as its inputs exist while the main work goes on. :meth:`results` gives every result by key,
+    in the order of submission. With one worker the calls run here, in that order, when the results
+    are asked for. The workers end with this process and leave Ctrl-C to it; :meth:`close` cancels
+    what has not started."""
+
+    def __init__(self, workers: int) -> None:
+        self.workers = max(1, workers)
+        self._pool: ProcessPoolExecutor | None = None
+        self._calls: list[tuple[Any, Callable[..., Any], tuple[Any, ...]]] = []
+        self._futures: dict[Any, Future] = {}
+
+    def submit(self, key: Any, fn: Callable[..., Any], *args: Any) -> None:
+        if self.workers > 1:
+            if self._pool is None:
+                self._pool = ProcessPoolExecutor(max_workers=self.workers,
+                                                 mp_context=multiprocessing.get_context(start_method()),
+                                                 initializer=_quiet_worker, initargs=(os.getpid(),))
+            self._futures[key] = self._pool.submit(fn, *args)
+        self._calls.append((key, fn, args))
+
+    def results(self) -> dict[Any, Any]:
+        return {key: self._futures[key].result() if key in self._futures else fn(*args)
+                for key, fn, args in self._calls}
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+
+    def __enter__(self) -> SidePool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
 def map_local(fn: Callable[..., Any], calls: list[tuple[Any, ...]], workers: int,
               first: Callable[[tuple[Any, ...]], float] | None = None) -> list[Any]:
     """``[fn(*args) for args in calls]``, on up to ``workers`` local processes (in this process for one):
-    the results in the order of ``calls``, submitted by ``first`` (the largest key first) if given. The
-    workers end with this process and leave Ctrl-C to it. For short side work such as figures."""
-    n = max(1, min(workers, len(calls)))
-    if n == 1:
-        return [fn(*args) for args in calls]
+    the results in the order of ``calls``, submitted by ``first`` (the largest key first) if given
+    (:class:`SidePool`)."""
     order = sorted(range(len(calls)), key=lambda i: -first(calls[i])) if first else range(len(calls))
-    with ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context(start_method()),
-                             initializer=_quiet_worker, initargs=(os.getpid(),)) as pool:
-        futures = {i: pool.submit(fn, *calls[i]) for i in order}
-        return [futures[i].result() for i in range(len(calls))]
+    with SidePool(min(workers, len(calls))) as side:
+        for i in order:
+            side.submit(i, fn, *calls[i])
+        done = side.results()
+    return [done[i] for i in range(len(calls))]
 
 
 def _quiet_worker(main_pid: int) -> None:
-    """Initializer of :func:`map_local`'s workers: end with the main process, leave Ctrl-C to it."""
+    """Initializer of :class:`SidePool`'s workers: end with the main process, leave Ctrl-C to it."""
     _die_with_parent(main_pid)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 

@@ -36,38 +36,66 @@ def draw_figures(out: Path, sens: dict[str, Any], corr: dict[str, Any], v_max: f
     0.2 m/s for the tire models) to ``v_max``. ``workers`` > 1 draws the models' figures on that many
     local processes (the same files to the byte).
     """
-    fig_dir = out / FIGURE_DIR
-    fig_dir.mkdir(exist_ok=True)
     params = list(sens["parameters"])
-    tasks = [(out, m, md, corr["models"][m], params, v_max) for m, md in sens["models"].items()]
-    return [name for names in map_local(_model_figures, tasks, workers) for name in names]
+    calls = [c for m, md in sens["models"].items()
+             for c in (*study_figure_calls(out, m, md, corr["models"][m], params),
+                       *eig_figure_calls(out, [m], v_max))]
+    return [name for names in map_local(_call, [(fn, args) for _, fn, args in calls], workers)
+            for name in names]
 
 
-def _model_figures(out: Path, m: str, md: dict[str, Any], corr: dict[str, Any], params: list[str],
-                   v_max: float) -> list[str]:
-    """The three figures of model ``m``; returns their names (relative to ``out``)."""
+def _call(fn: Any, args: tuple[Any, ...]) -> Any:
+    return fn(*args)
+
+
+def study_figure_calls(out: Path, m: str, md: dict[str, Any], corr: dict[str, Any], params: list[str]
+                       ) -> list[tuple[str, Any, tuple[Any, ...]]]:
+    """The figures of model ``m`` drawn from the study's results (``md``: its part of
+    ``sensitivity.json``, ``corr``: of ``correlation.json``), as ``(name, function, arguments)`` to call;
+    each function returns the names of the files it wrote (relative to ``out``)."""
+    (out / FIGURE_DIR).mkdir(exist_ok=True)
+    return [(f"{FIGURE_DIR}/variance-{m}.png", _variance_figure, (out, m, md, params)),
+            (f"{FIGURE_DIR}/correlation-{m}.png", _correlation_figure, (out, m, corr, params))]
+
+
+def eig_figure_calls(out: Path, models: list[str], v_max: float) -> list[tuple[str, Any, tuple[Any, ...]]]:
+    """The reference-bicycle eigenvalue figures of ``models`` (those the engine has), as
+    :func:`study_figure_calls`; they need none of the study's results."""
+    (out / FIGURE_DIR).mkdir(exist_ok=True)
+    return [(f"{FIGURE_DIR}/eig-{m}.png", _eig_figure, (out, m, v_max)) for m in models if m in MODELS]
+
+
+def _variance_figure(out: Path, m: str, md: dict[str, Any], params: list[str]) -> list[str]:
     from .. import plots  # matplotlib: loaded when figures are drawn
     from . import figures
 
-    files: list[str] = []
     name = f"{FIGURE_DIR}/variance-{m}.png"
     plots.save(figures.variance_shares(md["indices"], params, title=f"{m}: variance decomposition "
                                      "(n/a: not applicable, *: partial)"), str(out / name))
-    files.append(name)
+    return [name]
+
+
+def _correlation_figure(out: Path, m: str, corr: dict[str, Any], params: list[str]) -> list[str]:
+    from .. import plots
+    from . import figures
+
     name = f"{FIGURE_DIR}/correlation-{m}.png"
     plots.save(figures.correlation_circles(corr, params,
                                            title=f"{m}: Pearson correlation (area ~ |rho|, red > 0)"),
                str(out / name))
-    files.append(name)
-    if m in MODELS:
-        name = f"{FIGURE_DIR}/eig-{m}.png"
-        model = MODELS[m]
-        speeds = np.linspace(float(getattr(model, "v_min", 0.0)), v_max, EIG_POINTS)
-        sw = sweep(model, ParameterSet.benchmark(), speeds)
-        plots.save(plots.eigenvalues_vs_speed(sw, title=f"{m}: reference bicycle (Meijaard 2007), "
-                                              "self-stable speeds shaded"), str(out / name))
-        files.append(name)
-    return files
+    return [name]
+
+
+def _eig_figure(out: Path, m: str, v_max: float) -> list[str]:
+    from .. import plots
+
+    name = f"{FIGURE_DIR}/eig-{m}.png"
+    model = MODELS[m]
+    speeds = np.linspace(float(getattr(model, "v_min", 0.0)), v_max, EIG_POINTS)
+    sw = sweep(model, ParameterSet.benchmark(), speeds)
+    plots.save(plots.eigenvalues_vs_speed(sw, title=f"{m}: reference bicycle (Meijaard 2007), "
+                                          "self-stable speeds shaded"), str(out / name))
+    return [name]
 
 
 #: First-order indices at least this large are listed as an index's drivers in ``summary.md``.

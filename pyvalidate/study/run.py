@@ -14,7 +14,8 @@
 3. **Resume.** With ``resume=True`` chunks on disk are checked (same hash, same
    rows) and skipped; a chunk is a deterministic function of its rows, so the
    results equal those of an uninterrupted run exactly.
-4. **Sensitivity** per model and index (:func:`pyvalidate.sensitivity.analyse_index`)
+4. **Sensitivity** per model and index (:func:`pyvalidate.sensitivity.analyse_index`), in this
+   process as soon as a model's last chunk is in (while the workers evaluate the next models),
    and the output files (:mod:`pyvalidate.study.tables`, :mod:`pyvalidate.study.report`).
 """
 from __future__ import annotations
@@ -34,17 +35,10 @@ from ..design import DEFAULT_WHEEL_SCALING, apply_design, box_problems
 from ..errors import InputError, OutputError, PyvalidateError
 from ..indices import IndexSettings, compute
 from ..models import get_model
-from ..sensitivity import (
-    IndexSensitivity,
-    derived_seed,
-    finish_index,
-    saltelli_sample,
-    screen_index,
-    sobol_indices,
-)
+from ..sensitivity import IndexSensitivity, analyse_index, derived_seed, saltelli_sample
 from ..variants import applicable
 from . import report, tables
-from .backends import _Backend, _Processes, make_backend
+from .backends import SidePool, _Backend, _Processes, make_backend
 from .config import StudyConfig
 from .machine import peak_rss
 from .results import (
@@ -59,6 +53,7 @@ from .results import (
     write_chunk,
     write_record,
 )
+from .tables import FIGURE_DIR
 
 
 def evaluate_chunk(model: str, names: tuple[str, ...], rows: np.ndarray, v_max: float,
@@ -144,22 +139,29 @@ def run_study(config: StudyConfig, out: str | Path, *, workers: int | str | None
     t_start = t_backend = time.perf_counter()
     backend = make_backend(workers, scheduler, client)  # a bad scheduler fails here, before any file
     backend_startup = time.perf_counter() - t_backend
-    # the figures on as many local processes as the evaluation had (one where it ran on Dask or here)
-    figure_workers = backend.workers if isinstance(backend, _Processes) else 1
+    # the designs tables and figures as each model finishes, on as many local processes as the
+    # evaluation has (here, at the end, where it runs on Dask or here)
+    side = SidePool(backend.workers if isinstance(backend, _Processes) else 1)
     try:
-        results = _compute(config, out, backend, backend_startup, resume, stale, progress, on_chunk)
+        try:
+            results = _compute(config, out, backend, backend_startup, resume, stale, progress, on_chunk,
+                               _Finisher(config, out, side, figures))
+        finally:
+            backend.close()
+        _write_all(results, figures, t_start, side)
     finally:
-        backend.close()
-    _write_all(results, figures, t_start, figure_workers)
+        side.close()
     return results
 
 
 def _compute(config: StudyConfig, out: Path, backend: _Backend, backend_startup: float, resume: bool,
-             stale: str, progress: bool, on_chunk: Callable[[Chunk], None] | None) -> StudyResults:
+             stale: str, progress: bool, on_chunk: Callable[[Chunk], None] | None, finish: _Finisher
+             ) -> StudyResults:
     """The stages that compute, on ``backend``: the folder, sampling, the plan of the chunks (on disk
-    and to compute), evaluation, sensitivity; each timed."""
+    and to compute), evaluation, each model's sensitivity as it finishes (``finish``); each timed."""
     chunk_dir = out / CHUNK_DIR
     _prepare_folder(config, chunk_dir)
+    finish.start()
     timings: dict[str, float] = {}
 
     t = time.perf_counter()
@@ -170,14 +172,14 @@ def _compute(config: StudyConfig, out: Path, backend: _Backend, backend_startup:
     store = _Store.empty(config)
     plan = _plan(config, chunk_dir, X, store, resume, stale)
     timings["evaluation_startup"] = backend_startup  # before the sampling; not in "evaluation"
-    _evaluate(config, chunk_dir, backend, plan, store, progress, on_chunk)
-    timings["evaluation"] = time.perf_counter() - t
+    finish.X = X
+    _evaluate(config, chunk_dir, backend, plan, store, progress, on_chunk, finish)
+    # a model's sensitivity ran here between its last chunk and the next; counted apart
+    timings["evaluation"] = time.perf_counter() - t - finish.seconds
     timings.update({f"evaluation_cpu[{m}]": s for m, s in store.compute_seconds.items()})
-
-    t = time.perf_counter()
+    timings["sensitivity"] = finish.seconds
     models = store.model_results(config)
-    sensitivity = _sensitivity(config, X, models, backend, progress)
-    timings["sensitivity"] = time.perf_counter() - t
+    sensitivity = {m: finish.results[m] for m in config.models}
 
     description = {**backend.description, "worker_peak_rss_bytes": store.worker_rss,
                    "stale_chunks_recomputed": plan.replaced, "damaged_chunks_recomputed": plan.damaged}
@@ -185,12 +187,12 @@ def _compute(config: StudyConfig, out: Path, backend: _Backend, backend_startup:
                         chunks_reused=plan.reused, chunks_computed=len(plan.tasks))
 
 
-def _write_all(results: StudyResults, figures: bool, t_start: float, figure_workers: int) -> None:
+def _write_all(results: StudyResults, figures: bool, t_start: float, side: SidePool) -> None:
     """:func:`write_outputs`; a failure says that every chunk is saved (a resumed run writes the same
     tables)."""
     hint = f"every chunk is saved in {str(results.out / CHUNK_DIR)!r}: make room and run again with --resume"
     try:
-        write_outputs(results, figures=figures, t_start=t_start, figure_workers=figure_workers)
+        write_outputs(results, figures=figures, t_start=t_start, side=side)
     except OutputError as exc:
         raise OutputError(f"{exc}; {hint}") from None
     except OSError as exc:
@@ -214,6 +216,7 @@ class _Store:
 
     arrays: dict[str, dict[str, Any]]
     compute_seconds: dict[str, float]
+    missing: dict[str, int]  # chunks of each model not stored yet
     worker_rss: int = 0  # largest peak RSS a worker reported (chunks computed in this run)
 
     @classmethod
@@ -222,10 +225,11 @@ class _Store:
         return cls({m: {"values": np.full((n, k), np.nan), "reason_codes": np.zeros((n, k), dtype=np.int32),
                         "reason_table": {"": 0}, "ambiguous": np.zeros(n, dtype=bool),
                         "exchange": np.zeros(n, dtype=bool)} for m in config.models},
-                   dict.fromkeys(config.models, 0.0))
+                   dict.fromkeys(config.models, 0.0), {m: len(chunks_of(config, m)) for m in config.models})
 
     def keep(self, chunk: Chunk, result: dict[str, Any]) -> None:
         """Store the result of ``chunk`` (its reasons renumbered into the model's table)."""
+        self.missing[chunk.model] -= 1
         s = self.arrays[chunk.model]
         s["values"][chunk.start:chunk.stop] = result["values"]
         table = s["reason_table"]
@@ -237,9 +241,13 @@ class _Store:
         self.compute_seconds[chunk.model] += result["seconds"]
         self.worker_rss = max(self.worker_rss, result.get("peak_rss_bytes", 0))
 
+    def model_result(self, config: StudyConfig, m: str) -> ModelResults:
+        s = self.arrays[m]
+        return ModelResults(m, config.indices, s["values"], s["reason_codes"], list(s["reason_table"]),
+                            s["ambiguous"], s["exchange"])
+
     def model_results(self, config: StudyConfig) -> dict[str, ModelResults]:
-        return {m: ModelResults(m, config.indices, s["values"], s["reason_codes"], list(s["reason_table"]),
-                                s["ambiguous"], s["exchange"]) for m, s in self.arrays.items()}
+        return {m: self.model_result(config, m) for m in self.arrays}
 
 
 @dataclass
@@ -280,13 +288,17 @@ def _plan(config: StudyConfig, chunk_dir: Path, X: np.ndarray, store: _Store, re
 
 
 def _evaluate(config: StudyConfig, chunk_dir: Path, backend: _Backend, plan: _Plan, store: _Store,
-              progress: bool, on_chunk: Callable[[Chunk], None] | None) -> None:
-    """Evaluate the planned chunks on ``backend``; each is saved as it finishes, then stored."""
+              progress: bool, on_chunk: Callable[[Chunk], None] | None, finish: _Finisher) -> None:
+    """Evaluate the planned chunks on ``backend``; each is saved as it finishes, then stored. Each
+    model's sensitivity is computed here once its chunks are all stored (those found on disk first)."""
     saved = plan.reused
     total = config.n_designs * len(config.models)
     bar = _progress_bar(total=total, initial=total - sum(c.size for c, _ in plan.tasks), enabled=progress,
                         desc="evaluating", unit="design")
     try:
+        for m in config.models:
+            if not store.missing[m]:
+                finish.model(m, store.model_result(config, m))
         for chunk, result in backend.run(evaluate_chunk, plan.tasks):
             try:
                 write_chunk(chunk_dir / chunk.filename, chunk, result, config.evaluation_hash(chunk.model))
@@ -298,30 +310,46 @@ def _evaluate(config: StudyConfig, chunk_dir: Path, backend: _Backend, plan: _Pl
             bar.update(chunk.size)
             if on_chunk is not None:
                 on_chunk(chunk)
+            if not store.missing[chunk.model]:
+                finish.model(chunk.model, store.model_result(config, chunk.model))
     finally:
         bar.close()
 
 
-def _sensitivity(config: StudyConfig, X: np.ndarray, models: dict[str, ModelResults], backend: _Backend,
-                 progress: bool) -> dict[str, dict[str, IndexSensitivity]]:
-    """Screen every (model, index) here; run the Sobol estimates of the applicable ones on the backend."""
-    out: dict[str, dict[str, IndexSensitivity]] = {m: {} for m in models}
-    tasks = []
-    for m, r in models.items():
-        for j, k in enumerate(config.indices):
-            res, Yc = screen_index(m, k, config.parameters, X, r.values[:, j], r.reasons(j), r.ambiguous)
-            out[m][k] = res
-            if Yc is not None:
-                tasks.append(((m, k), (config.parameters, Yc, config.bootstrap_resamples,
-                                       config.confidence_level, derived_seed(config.seed, m, k))))
-    bar = _progress_bar(total=len(tasks), initial=0, enabled=progress, desc="sensitivity", unit="index")
-    try:
-        for (m, k), sobol in backend.run(sobol_indices, tasks):
-            finish_index(out[m][k], sobol)
-            bar.update(1)
-    finally:
-        bar.close()
-    return out
+class _Finisher:
+    """What is made of each model as soon as its results are complete: its sensitivity (here, while
+    the workers evaluate the next models), its designs table and figures (on the side pool). The
+    reference-bicycle figures need no results: they are submitted first (:meth:`start`)."""
+
+    def __init__(self, config: StudyConfig, out: Path, side: SidePool, figures: bool) -> None:
+        self.config, self.out, self.side, self.figures = config, out, side, figures
+        self.X = np.empty((0, len(config.parameters)))
+        self.results: dict[str, dict[str, IndexSensitivity]] = {}
+        self.seconds = 0.0
+
+    def start(self) -> None:
+        if self.figures:
+            c = self.config
+            for key, fn, args in report.eig_figure_calls(self.out, list(c.models), c.v_max):
+                self.side.submit(key, fn, *args)
+
+    def model(self, m: str, r: ModelResults) -> None:
+        t = time.perf_counter()
+        c = self.config
+        per = {k: analyse_index(m, k, c.parameters, self.X, r.values[:, j], r.reasons(j), r.ambiguous,
+                                c.bootstrap_resamples, c.confidence_level, derived_seed(c.seed, m, k))
+               for j, k in enumerate(c.indices)}
+        self.results[m] = per
+        self.seconds += time.perf_counter() - t
+        name = f"designs-{m}.csv"
+        self.side.submit(name, tables.write_designs_csv, self.out / name, c.parameter_names, self.X,
+                         r.indices, r.values, r.ambiguous, r.exchange)
+        if self.figures:
+            names = c.parameter_names
+            calls = report.study_figure_calls(self.out, m, tables.model_sensitivity_json(names, r, per),
+                                              tables.model_correlation_json(names, per), list(names))
+            for key, fn, args in calls:
+                self.side.submit(key, fn, *args)
 
 
 def _progress_bar(total: int, initial: int, enabled: bool, desc: str, unit: str) -> Any:
@@ -332,13 +360,21 @@ def _progress_bar(total: int, initial: int, enabled: bool, desc: str, unit: str)
 
 
 def write_outputs(res: StudyResults, figures: bool = True, t_start: float | None = None,
-                  figure_workers: int = 1) -> list[str]:
+                  figure_workers: int = 1, side: SidePool | None = None) -> list[str]:
     """Write every output file of ``res`` into ``res.out``; returns the file names (relative).
-    ``figure_workers``: local processes the figures are drawn on (the same files for any number)."""
+    ``figure_workers``: local processes the figures are drawn on (the same files for any number).
+    ``side``: the pool that :func:`run_study` gave the designs tables and figures to as each model
+    finished; what it has not done yet is waited for here."""
     out = res.out
-    files, sens, corr = tables.write_tables(res)
+    files, sens, corr = tables.write_tables(res, designs=side is None)
     t = time.perf_counter()
-    if figures:
+    if side is not None:
+        done = side.results()
+        if figures:
+            files += [n for m in res.models for key in (f"{FIGURE_DIR}/{kind}-{m}.png"
+                                                        for kind in ("variance", "correlation", "eig"))
+                      if key in done for n in done[key]]
+    elif figures:
         files += report.draw_figures(out, sens, corr, v_max=res.config.v_max, workers=figure_workers)
     res.timings["figures"] = time.perf_counter() - t
     if t_start is not None:

@@ -39,21 +39,23 @@ from .machine import machine, version_of
 
 if TYPE_CHECKING:
     from ..sensitivity import IndexSensitivity
-    from .results import StudyResults
+    from .results import ModelResults, StudyResults
 
 FIGURE_DIR = "figures"
 
 
-def write_tables(res: StudyResults) -> tuple[list[str], dict[str, Any], dict[str, Any]]:
+def write_tables(res: StudyResults, designs: bool = True) -> tuple[list[str], dict[str, Any], dict[str, Any]]:
     """Write the tables of ``res`` into ``res.out``: the file names (relative), and the sensitivity and
-    correlation data they hold (for the figures)."""
+    correlation data they hold (for the figures). ``designs=False``: the ``designs-MODEL.csv`` files are
+    written already (:func:`write_designs_csv` as each model finished); they are listed, not written."""
     out = res.out
     t = time.perf_counter()
     files: list[str] = []
     for m, r in res.models.items():
         name = f"designs-{m}.csv"
-        write_designs_csv(out / name, res.config.parameter_names, res.designs, r.indices, r.values,
-                          r.ambiguous, r.exchange)
+        if designs:
+            write_designs_csv(out / name, res.config.parameter_names, res.designs, r.indices, r.values,
+                              r.ambiguous, r.exchange)
         files.append(name)
     sens = sensitivity_json(res)
     corr = correlation_json(res)
@@ -134,24 +136,33 @@ def sensitivity_json(res: StudyResults) -> dict[str, Any]:
     return {"study": res.config.name, "parameters": list(names),
             "confidence_level": res.config.confidence_level,
             "bootstrap_resamples": res.config.bootstrap_resamples, "n_designs": res.config.n_designs,
-            "models": {m: {"n_ambiguous": int(np.count_nonzero(res.models[m].ambiguous)),
-                           "n_mode_exchange": int(np.count_nonzero(res.models[m].exchange)),
-                           "indices": {k: _index_json(s, names) for k, s in per.items()}}
+            "models": {m: model_sensitivity_json(names, res.models[m], per)
                        for m, per in res.sensitivity.items()}}
+
+
+def model_sensitivity_json(names: tuple[str, ...], r: ModelResults, per: dict[str, IndexSensitivity]
+                           ) -> dict[str, Any]:
+    """One model's part of ``sensitivity.json`` (``per``: its indices' sensitivity)."""
+    return {"n_ambiguous": int(np.count_nonzero(r.ambiguous)),
+            "n_mode_exchange": int(np.count_nonzero(r.exchange)),
+            "indices": {k: _index_json(s, names) for k, s in per.items()}}
 
 
 def correlation_json(res: StudyResults) -> dict[str, Any]:
     """Pearson coefficients of every parameter with every index, per model."""
     names = res.config.parameter_names
-    models: dict[str, Any] = {}
-    for m, per in res.sensitivity.items():
-        models[m] = {}
-        for k, s in per.items():
-            ok = s.pearson is not None
-            models[m][k] = {"applicable": ok, "reason": "" if ok else (s.pearson_reason or s.reason),
-                            "n": s.n_pearson,
-                            "pearson": _dict_of(names, s.pearson) if ok else {}}
-    return {"study": res.config.name, "parameters": list(names), "models": models}
+    return {"study": res.config.name, "parameters": list(names),
+            "models": {m: model_correlation_json(names, per) for m, per in res.sensitivity.items()}}
+
+
+def model_correlation_json(names: tuple[str, ...], per: dict[str, IndexSensitivity]) -> dict[str, Any]:
+    """One model's part of ``correlation.json``."""
+    out: dict[str, Any] = {}
+    for k, s in per.items():
+        ok = s.pearson is not None
+        out[k] = {"applicable": ok, "reason": "" if ok else (s.pearson_reason or s.reason), "n": s.n_pearson,
+                  "pearson": _dict_of(names, s.pearson) if ok else {}}
+    return out
 
 
 def _csv(header: list[str], rows: list[list[Any]]) -> str:
