@@ -28,7 +28,14 @@ from pyvalidate.errors import InputError
 from pyvalidate.indices import INDEX_NAMES, compute
 from pyvalidate.models import get_model
 from pyvalidate.sensitivity import analyse_index, pearson, saltelli_sample, sobol_indices
-from pyvalidate.study import base_size, default_study_path, load_study, parse_study, run_study
+from pyvalidate.study import (
+    base_size,
+    default_study_path,
+    load_study,
+    parse_study,
+    run_study,
+    write_outputs,
+)
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -335,6 +342,22 @@ def test_study_writes_every_output_file(reference_run):
         assert fig in html
     summary = (out / "summary.md").read_text()
     assert "| v_wobble | not applicable: model wcbm has no wobble mode |" in summary
+
+
+def test_two_processes_make_the_same_files_as_one(small_config, reference_run, tmp_path):
+    """With 2 processes each model's designs table and figures are made on a side pool as the model
+    finishes (the reference-bicycle figures from the start); the files are those of the in-process run,
+    and of write_outputs, which makes them all at the end."""
+    res = run_study(small_config, tmp_path / "two", workers=2, progress=False)
+    figures = ("figures/variance-wcbm.png", "figures/correlation-wcbm.png", "figures/eig-wcbm.png")
+    for name in (*TABLES, *figures, "summary.md"):
+        assert (res.out / name).read_bytes() == (reference_run.out / name).read_bytes(), name
+    files = json.loads((res.out / "run.json").read_text())["files"]
+    assert files == json.loads((reference_run.out / "run.json").read_text())["files"]
+    (res.out / "designs-wcbm.csv").unlink()
+    assert write_outputs(res, figure_workers=2) == files
+    for name in (*TABLES, *figures):
+        assert (res.out / name).read_bytes() == (reference_run.out / name).read_bytes(), name
 
 
 def test_study_tables_hold_the_engine_values_and_the_not_applicable_reasons(reference_run):

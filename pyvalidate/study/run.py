@@ -316,6 +316,11 @@ def _evaluate(config: StudyConfig, chunk_dir: Path, backend: _Backend, plan: _Pl
         bar.close()
 
 
+#: Largest study whose designs' text is made once and sent with every model's designs table (about
+#: 200 bytes a design); larger ones make it with each table.
+SHARED_ROWS_MAX = 131072
+
+
 class _Finisher:
     """What is made of each model as soon as its results are complete: its sensitivity (here, while
     the workers evaluate the next models), its designs table and figures (on the side pool). The
@@ -326,6 +331,7 @@ class _Finisher:
         self.X = np.empty((0, len(config.parameters)))
         self.results: dict[str, dict[str, IndexSensitivity]] = {}
         self.seconds = 0.0
+        self.rows: list[str] | None = None
 
     def start(self) -> None:
         if self.figures:
@@ -341,9 +347,11 @@ class _Finisher:
                for j, k in enumerate(c.indices)}
         self.results[m] = per
         self.seconds += time.perf_counter() - t
+        if self.rows is None and len(self.X) <= SHARED_ROWS_MAX:  # the designs' text, once for every model
+            self.rows = tables.design_rows(self.X)
         name = f"designs-{m}.csv"
         self.side.submit(name, tables.write_designs_csv, self.out / name, c.parameter_names, self.X,
-                         r.indices, r.values, r.ambiguous, r.exchange)
+                         r.indices, r.values, r.ambiguous, r.exchange, tables.DESIGNS_BLOCK, self.rows)
         if self.figures:
             names = c.parameter_names
             calls = report.study_figure_calls(self.out, m, tables.model_sensitivity_json(names, r, per),

@@ -42,6 +42,8 @@ if TYPE_CHECKING:
     from .results import ModelResults, StudyResults
 
 FIGURE_DIR = "figures"
+#: Rows of a designs table turned into text at a time.
+DESIGNS_BLOCK = 4096
 
 
 def write_tables(res: StudyResults, designs: bool = True) -> tuple[list[str], dict[str, Any], dict[str, Any]]:
@@ -85,23 +87,30 @@ def _num(x: float) -> str:
 
 def write_designs_csv(path: Path, names: tuple[str, ...], X: np.ndarray, indices: tuple[str, ...],
                       values: np.ndarray, ambiguous: np.ndarray, exchange: np.ndarray,
-                      block: int = 4096) -> None:
+                      block: int = DESIGNS_BLOCK, rows: list[str] | None = None) -> None:
     """One row per design: its number, the design parameters, every index (empty = none), ambiguity,
     mode exchange (1 where a named real part jumps, ``docs/modes.md``).
 
     Floats are written as their shortest round-trip text; streamed in blocks of rows
-    (memory bounded by ``block``), atomically.
+    (memory bounded by ``block``), atomically. ``rows``: :func:`design_rows` of ``X`` when already
+    made (the same for every model of a study).
     """
     with atomic_open(path, "w", encoding="utf-8", newline="") as f:
         f.write(",".join(("design", *names, *indices, "ambiguous", "mode_exchange")) + "\n")
         for s in range(0, len(X), block):
             e = min(s + block, len(X))
-            cols = [[str(i) for i in range(s, e)]]
-            cols += [_column(X[s:e, j]) for j in range(X.shape[1])]
+            cols = [rows[s:e] if rows is not None else design_rows(X[s:e], s)]
             cols += [_column(values[s:e, j]) for j in range(values.shape[1])]
             cols.append(["1" if a else "0" for a in ambiguous[s:e].tolist()])
             cols.append(["1" if a else "0" for a in exchange[s:e].tolist()])
             f.write("".join(",".join(row) + "\n" for row in zip(*cols, strict=True)))
+
+
+def design_rows(X: np.ndarray, first: int = 0) -> list[str]:
+    """The start of each row of a designs table: the design's number (from ``first``) and its
+    parameters ``X`` (m, D) as text."""
+    cols = [[str(i) for i in range(first, first + len(X))]] + [_column(X[:, j]) for j in range(X.shape[1])]
+    return [",".join(row) for row in zip(*cols, strict=True)]
 
 
 def _column(x: np.ndarray) -> list[str]:
