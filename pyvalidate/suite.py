@@ -14,24 +14,26 @@ from typing import Any
 
 import numpy as np
 
-from . import plots
 from ._io import write_text_atomic
 from ._version import __version__
 from .crosscheck import Settings, crosscheck, default_targets
 from .crosscheck import write_report as write_crosscheck
-from .crosscheck.pool import warm_up
+from .crosscheck.pool import resolve_workers, warm_up
 from .errors import InputError
 from .indices import INDEX_NAMES, compute
 from .models import MODELS
 from .modes import sweep
 from .parameters import ParameterSet
 from .study import load_study, run_study
+from .study.backends import SidePool
 from .variants import CHOICES
 
 #: Samples of the ``--quick`` study (a first look in seconds; the default study reaches 36,864).
 QUICK_SAMPLES = 500
 #: Sobol designs of the ``--quick`` cross-check (the default cross-check uses 8 besides the reference).
 QUICK_DESIGNS = 1
+#: Speeds of the reference-bicycle eigenvalue figures (from each model's lowest speed) [m/s].
+REFERENCE_SPEEDS = np.linspace(0.0, 10.0, 401)
 
 
 def run_suite(out: Path, quick: bool = False, fmu_dir: Path = Path("fmus"),
@@ -42,18 +44,23 @@ def run_suite(out: Path, quick: bool = False, fmu_dir: Path = Path("fmus"),
         raise InputError(f"--out {str(out)!r}: exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    timings: dict[str, float] = {}
     warm_up(workers)  # the cross-check's worker server imports meanwhile
+    # the reference-bicycle figures on side processes, while the FMUs are built (here, at the end, for one)
+    side = SidePool(resolve_workers(workers, len(MODELS)))
+    try:
+        return _run(out, quick, fmu_dir, workers, side, t0)
+    finally:
+        side.close()
 
+
+def _run(out: Path, quick: bool, fmu_dir: Path, workers: int | None, side: SidePool, t0: float) -> int:
+    timings: dict[str, float] = {}
     # 1. the reference bicycle, every model: eigenvalues and indices
     params = ParameterSet.benchmark()
-    speeds = np.linspace(0.0, 10.0, 401)
     models: list[dict[str, Any]] = []
     for model in MODELS.values():
-        v = speeds[speeds >= model.v_min]
         fig = f"eig-{model.id}.png"
-        plots.save(plots.eigenvalues_vs_speed(sweep(model, params, v), title=f"{model.id}: {model.title}"),
-                   str(out / fig))
+        side.submit(fig, _reference_figure, model.id, str(out / fig))
         res = compute(model, params)
         models.append({"model": model.id, "title": model.title, "figure": fig,
                        "indices": res.design(0), "reasons": res.design_reasons(0)})
@@ -71,6 +78,8 @@ def run_suite(out: Path, quick: bool = False, fmu_dir: Path = Path("fmus"),
     if cc_dir.exists():
         shutil.rmtree(cc_dir)
     write_crosscheck(report, cc_dir, workers=workers)
+    side.results()  # the reference-bicycle figures, long done where they were drawn on the side
+    side.close()
     timings["cross-check"] = time.perf_counter() - t
     for m in report.models:
         _say(f"crosscheck {m.model}: {'PASS' if m.passed else 'FAIL'}")
@@ -93,6 +102,16 @@ def run_suite(out: Path, quick: bool = False, fmu_dir: Path = Path("fmus"),
     write_text_atomic(page, _html(out, models, report.summary(), meta))
     _say(f"wrote {page} ({timings['total']:.0f} s)")
     return 0 if report.passed else 1
+
+
+def _reference_figure(model_id: str, path: str) -> None:
+    """The eigenvalues of the reference bicycle against speed (:data:`REFERENCE_SPEEDS`) into ``path``."""
+    from . import plots  # matplotlib: loaded where the figure is drawn
+
+    model = MODELS[model_id]
+    v = REFERENCE_SPEEDS[REFERENCE_SPEEDS >= model.v_min]
+    plots.save(plots.eigenvalues_vs_speed(sweep(model, ParameterSet.benchmark(), v),
+                                          title=f"{model.id}: {model.title}"), path)
 
 
 def _say(msg: str) -> None:
