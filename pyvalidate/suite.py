@@ -17,8 +17,8 @@ import numpy as np
 from ._io import write_text_atomic
 from ._version import __version__
 from .crosscheck import Settings, crosscheck, default_targets
-from .crosscheck import write_report as write_crosscheck
 from .crosscheck.pool import resolve_workers, warm_up
+from .crosscheck.report import start_report as start_crosscheck_report
 from .errors import InputError
 from .indices import INDEX_NAMES, compute
 from .models import MODELS
@@ -45,7 +45,8 @@ def run_suite(out: Path, quick: bool = False, fmu_dir: Path = Path("fmus"),
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     warm_up(workers)  # the cross-check's worker server imports meanwhile
-    # the reference-bicycle figures on side processes, while the FMUs are built (here, at the end, for one)
+    # the reference-bicycle figures on side processes while the FMUs are built, the cross-check's report
+    # while the study runs (in this process, at the end, for one worker)
     side = SidePool(resolve_workers(workers, len(MODELS)))
     try:
         return _run(out, quick, fmu_dir, workers, side, t0)
@@ -77,9 +78,7 @@ def _run(out: Path, quick: bool, fmu_dir: Path, workers: int | None, side: SideP
     cc_dir = out / "crosscheck"
     if cc_dir.exists():
         shutil.rmtree(cc_dir)
-    write_crosscheck(report, cc_dir, workers=workers)
-    side.results()  # the reference-bicycle figures, long done where they were drawn on the side
-    side.close()
+    finish_crosscheck = start_crosscheck_report(report, cc_dir, side)  # its figures: during the study
     timings["cross-check"] = time.perf_counter() - t
     for m in report.models:
         _say(f"crosscheck {m.model}: {'PASS' if m.passed else 'FAIL'}")
@@ -91,6 +90,9 @@ def _run(out: Path, quick: bool, fmu_dir: Path, workers: int | None, side: SideP
     _say(f"study: {config.n_designs} designs x {len(config.models)} models")
     run_study(config, study_dir, workers=workers, resume=True, progress=True, stale="recompute")
     timings["study"] = time.perf_counter() - t
+    t = time.perf_counter()
+    finish_crosscheck()
+    timings["cross-check report"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t0
 
     meta = {"pyvalidate": __version__, "python": sys.version.split()[0], "platform": platform.platform(),

@@ -6,6 +6,7 @@ import json
 import math
 import platform
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +14,7 @@ import numpy as np
 from .._io import write_text_atomic
 from .._version import __version__
 from ..errors import InputError
-from ..study.backends import map_local
+from ..study.backends import SidePool
 from .pool import resolve_workers
 from .results import (
     CVODE_RTOL,
@@ -36,9 +37,23 @@ def write_report(report: CrosscheckReport, out: Path, workers: int | None = 1) -
 
     ``workers``: processes the models' figures are drawn on (1: in this process, the default; None: the
     CPUs available, as the check); the files are the same for any number."""
+    with SidePool(resolve_workers(workers, len(report.models))) as side:
+        return start_report(report, out, side)()
+
+
+def start_report(report: CrosscheckReport, out: Path, side: SidePool) -> Callable[[], Path]:
+    """:func:`write_report` in two steps: each model's section (its figures) is given to ``side`` now,
+    the largest models first; the function returned waits for them and writes the pages."""
     if out.exists() and not out.is_dir():
         raise InputError(f"--report {str(out)!r}: exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
+    for m in sorted(report.models, key=lambda m: -_size(m)):
+        side.submit(("crosscheck section", m.model), _model_section, m, out)
+    return lambda: _write_pages(report, out, side)
+
+
+def _write_pages(report: CrosscheckReport, out: Path, side: SidePool) -> Path:
+    done = side.results()
     s = report.models[0].settings if report.models else None
     lines = ["# pyvalidate crosscheck", "",
              f"**Verdict: {'PASS' if report.passed else 'FAIL'}** — {len(report.models)} model(s), "
@@ -60,8 +75,8 @@ def write_report(report: CrosscheckReport, out: Path, workers: int | None = 1) -
                      f"{_fmt(m.max_error('eigenvalue'))} | {_fmt(m.max_error('state-matrix'))} | "
                      f"{_fmt(m.max_error('response'))} | {_fmt(m.max_error('identified-mode'))} |")
     lines.append("")
-    for section in _model_sections(report.models, out, workers):
-        lines += section
+    for m in report.models:
+        lines += done[("crosscheck section", m.model)]
     lines += ["## Environment", "",
               f"pyvalidate {__version__}, Python {sys.version.split()[0]}, {platform.platform()}", ""]
     page = out / "crosscheck.md"
@@ -69,12 +84,6 @@ def write_report(report: CrosscheckReport, out: Path, workers: int | None = 1) -
     write_text_atomic(out / "crosscheck.json", json.dumps(
         {**report.summary(), "details": [_details(m) for m in report.models]}, indent=1))
     return page
-
-
-def _model_sections(models: list[ModelCrosscheck], out: Path, workers: int | None) -> list[list[str]]:
-    """Each model's section, its figures drawn here or on worker processes (the largest models first)."""
-    return map_local(_model_section, [(m, out) for m in models], resolve_workers(workers, len(models)),
-                     first=lambda args: _size(args[0]))
 
 
 def _size(m: ModelCrosscheck) -> int:

@@ -284,6 +284,9 @@ def _plan(config: StudyConfig, chunk_dir: Path, X: np.ndarray, store: _Store, re
             else:
                 plan.tasks.append((chunk, (m, config.parameter_names, X[chunk.start:chunk.stop],
                                            config.v_max, config.indices, config.variants)))
+    # the models with the most states (the costliest chunks) first: the last chunks, and the last
+    # model's sensitivity, designs table and figures after them, are then the cheapest
+    plan.tasks.sort(key=lambda task: -get_model(task[0].model).n_states)
     return plan
 
 
