@@ -50,6 +50,16 @@ CONSTANT_RTOL = 1e-12
 _SALIB_CONSTANT = "Constant values encountered"
 
 
+def preload() -> None:
+    """Import SALib's sampling and estimators and scipy.stats now (about 2 s; for a thread of a
+    process that will run a study after other work). A failed import is left to the real use."""
+    try:
+        from SALib.analyze import sobol as _analyze  # noqa: F401
+        from SALib.sample import sobol as _sample  # noqa: F401
+    except ImportError:
+        pass
+
+
 def problem(parameters: Sequence[DesignParameter]) -> dict[str, Any]:
     """The SALib problem dict of the design parameters (uniform on ``[low, high]``)."""
     return {"num_vars": len(parameters), "names": [p.name for p in parameters],

@@ -8,6 +8,7 @@ import json
 import platform
 import shutil
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -24,6 +25,7 @@ from .indices import INDEX_NAMES, compute
 from .models import MODELS
 from .modes import sweep
 from .parameters import ParameterSet
+from .sensitivity import preload as preload_study_imports
 from .study import load_study, run_study
 from .study.backends import SidePool
 from .variants import CHOICES
@@ -70,6 +72,9 @@ def _run(out: Path, quick: bool, fmu_dir: Path, workers: int | None, side: SideP
 
     # 2. FMUs and the cross-check
     t = time.perf_counter()
+    # the study's SALib and scipy.stats, imported by a thread of this process while the FMUs are built
+    # (the compiler runs in its own process) and the check is planned
+    threading.Thread(target=preload_study_imports, name="preload-study-imports", daemon=True).start()
     targets, problems = default_targets(None, fmu_dir)
     for m, why in problems.items():
         _say(f"{m}: no FMU ({why})")
