@@ -94,7 +94,8 @@ def hessenberg_charpoly(A: np.ndarray, overwrite: bool = False) -> np.ndarray:
         u[0] -= alpha
         uu = (u * u).sum(axis=0)
         bu = u * np.where(uu > 0, 2.0 / np.where(uu > 0, uu, 1.0), 0.0)
-        H[k + 1:] -= bu[:, None] * np.einsum("ib,ijb->jb", u, H[k + 1:])[None]
+        # the reflection from the left; columns left of k are never read again (below the subdiagonal)
+        H[k + 1:, k:] -= bu[:, None] * np.einsum("ib,ijb->jb", u, H[k + 1:, k:])[None]
         H[:, k + 1:] -= np.einsum("ijb,jb->ib", H[:, k + 1:], u)[:, None] * bu[None]
     P = [np.ones((1, H.shape[2]))]                   # det(x I - H[:k, :k]), k = 0 .. n
     for k in range(n):
@@ -271,6 +272,7 @@ def quartic_factors(a3: np.ndarray, a2: np.ndarray, a1: np.ndarray, a0: np.ndarr
     p = a2 - 6.0 * s2
     q = a1 - 2.0 * a2 * s + 8.0 * s2 * s
     r = a0 - a1 * s + a2 * s2 - 3.0 * s2 * s2
+    p, q, r, s = np.broadcast_arrays(p, q, r, s)
     # largest real root of the resolvent m^3 + p m^2 + (p^2/4 - r) m - q^2/8
     c2, c3 = 0.25 * p * p - r, -0.125 * q * q
     a = p / 3.0
@@ -279,27 +281,50 @@ def quartic_factors(a3: np.ndarray, a2: np.ndarray, a1: np.ndarray, a0: np.ndarr
     h = 0.5 * qq
     k = pp / 3.0
     disc = h * h + k * k * k
-    one = disc > 0
-    sq = np.sqrt(np.where(one, disc, 0.0))
-    A = np.cbrt(-h - np.copysign(sq, h))      # |A| >= |B|: no cancellation
-    B = np.where(A != 0, -k / np.where(A == 0, 1.0, A), 0.0)
-    nk = np.sqrt(np.maximum(-k, 0.0))
-    cosarg = np.clip(np.where(nk > 0, -h / np.where(nk > 0, nk * nk * nk, 1.0), 0.0), -1.0, 1.0)
-    trig = 2.0 * nk * np.cos(np.arccos(cosarg) / 3.0)
-    m = np.where(one, A + B, trig) - a
+    one = disc > 0                                # one real root (Cardano), else three (trigonometric)
+    m = np.empty(h.shape)
+    if one.all():
+        m[...] = _cardano(h, k, disc)
+    elif not one.any():
+        m[...] = _trigonometric(h, k)
+    else:
+        three = ~one
+        m[one], m[three] = _cardano(h[one], k[one], disc[one]), _trigonometric(h[three], k[three])
+    m -= a
     f = ((m + p) * m + c2) * m + c3              # one Newton step on the resolvent
     df = (3.0 * m + 2.0 * p) * m + c2
     m = np.maximum(m - np.where(df != 0, f / np.where(df == 0, 1.0, df), 0.0), 0.0)
     sig = np.sqrt(2.0 * m)
     small = sig < 1e-12 * (1.0 + np.abs(p))
-    t = np.where(small, 0.0, q / (2.0 * np.where(small, 1.0, sig)))
-    bq = np.sqrt(np.maximum(p * p - 4.0 * r, 0.0))
-    # factors y^2 + b1 y + e1 and y^2 + b2 y + e2 of the depressed quartic (x = y - s)
-    b1 = np.where(small, 0.0, -sig)
-    e1 = np.where(small, 0.5 * (p - bq), 0.5 * p + m + t)
-    e2 = np.where(small, 0.5 * (p + bq), 0.5 * p + m - t)
-    b2 = -b1
-    return -0.5 * b1 - s, b1 * b1 - 4.0 * e1, -0.5 * b2 - s, b2 * b2 - 4.0 * e2
+    # factors y^2 + b1 y + e1 and y^2 - b1 y + e2 of the depressed quartic (x = y - s)
+    half = 0.5 * p + m
+    if small.any():
+        t = np.where(small, 0.0, q / (2.0 * np.where(small, 1.0, sig)))
+        bq = np.sqrt(np.maximum(p * p - 4.0 * r, 0.0))
+        b1 = np.where(small, 0.0, -sig)
+        e1 = np.where(small, 0.5 * (p - bq), half + t)
+        e2 = np.where(small, 0.5 * (p + bq), half - t)
+    else:
+        t = q / (2.0 * sig)
+        b1 = -sig
+        e1, e2 = half + t, half - t
+    bb = b1 * b1
+    return -0.5 * b1 - s, bb - 4.0 * e1, 0.5 * b1 - s, bb - 4.0 * e2
+
+
+def _cardano(h: np.ndarray, k: np.ndarray, disc: np.ndarray) -> np.ndarray:
+    """The real root of the depressed cubic ``y^3 + 3 k y + 2 h`` where ``disc = h^2 + k^3 > 0``."""
+    A = np.cbrt(-h - np.copysign(np.sqrt(disc), h))      # |A| >= |B|: no cancellation
+    nz = A != 0
+    return A + np.where(nz, -k / np.where(nz, A, 1.0), 0.0)
+
+
+def _trigonometric(h: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """The largest of the three real roots of the depressed cubic ``y^3 + 3 k y + 2 h``."""
+    nk = np.sqrt(np.maximum(-k, 0.0))
+    pos = nk > 0
+    cosarg = np.clip(np.where(pos, -h / np.where(pos, nk * nk * nk, 1.0), 0.0), -1.0, 1.0)
+    return 2.0 * nk * np.cos(np.arccos(cosarg) / 3.0)
 
 
 def slow_modes(a3: np.ndarray, a2: np.ndarray, a1: np.ndarray, a0: np.ndarray

@@ -12,6 +12,10 @@ from ..modes import ModalSweep
 #: The slow cluster has the WCBM's structure in every model (docs/modes.md); the wobble is alone.
 SLOW = ("weave", "capsize", "castor")
 
+#: Points per block of the interpolation and the closed-form recovery of the real parts on many
+#: points at once: their temporaries stay in the cache.
+BLOCK = 8192
+
 
 def lobatto01(q: int) -> np.ndarray:
     """The ``q`` Gauss-Lobatto nodes on [0, 1] (end points included)."""
@@ -76,6 +80,16 @@ def cluster_real(data: dict[str, np.ndarray], modes: list[str]) -> dict[str, np.
     """Real part of each mode's least stable root from interpolated coefficients, named by the same
     rule as on true eigenvalues, and smooth split indicators ``split:MODE`` (the squared difference of
     a pair's roots: > 0 real, < 0 complex)."""
+    first = next(iter(data.values()), None)
+    if first is not None and first.ndim and first.size > BLOCK:      # in blocks of rows
+        step = max(1, BLOCK * first.shape[0] // first.size)
+        parts = [_cluster_real({k: x[j:j + step] for k, x in data.items()}, modes)
+                 for j in range(0, first.shape[0], step)]
+        return {k: np.concatenate([x[k] for x in parts]) for k in parts[0]}
+    return _cluster_real(data, modes)
+
+
+def _cluster_real(data: dict[str, np.ndarray], modes: list[str]) -> dict[str, np.ndarray]:
     out: dict[str, np.ndarray] = {}
     if "slow:1" in data:
         out["weave"], out["capsize"], out["split:weave"], out["split:capsize"] = slow_modes(

@@ -7,7 +7,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .interpolation import bary_weights, cluster_real, lagrange, lobatto01, map_from_speed, map_to_speed
+from .interpolation import (
+    BLOCK,
+    bary_weights,
+    cluster_real,
+    lagrange,
+    lobatto01,
+    map_from_speed,
+    map_to_speed,
+)
 from .truth import Truth
 
 
@@ -76,7 +84,15 @@ class Pieces:
 
     def _stacked_at(self, basis: Basis, idx: np.ndarray, sv: np.ndarray) -> np.ndarray:
         """Interpolated node data of pieces ``idx`` at piece coordinates ``sv`` (``len(idx) x M``):
-        ``len(idx) x M x keys``, by the barycentric formula (one batched product for all keys)."""
+        ``len(idx) x M x keys``, by the barycentric formula (one batched product for all keys), in
+        blocks of about :data:`BLOCK` points (the temporaries stay in cache)."""
+        out = np.empty((*sv.shape, len(self.keys)))
+        step = max(1, BLOCK // max(1, sv[0].size))
+        for i in range(0, idx.size, step):
+            out[i:i + step] = self._block_at(basis, idx[i:i + step], sv[i:i + step])
+        return out
+
+    def _block_at(self, basis: Basis, idx: np.ndarray, sv: np.ndarray) -> np.ndarray:
         dist = sv[..., None] - basis.nodes
         with np.errstate(divide="ignore", invalid="ignore"):
             c = basis.weights / dist                                       # (len(idx), M, nodes)
@@ -93,8 +109,14 @@ class Pieces:
 
     def real_at(self, basis: Basis, idx: np.ndarray, sv: np.ndarray, modes: list[str]
                 ) -> dict[str, np.ndarray]:
-        """Interpolated real parts of pieces ``idx`` at piece coordinates ``sv`` (``len(idx) x M``)."""
-        return cluster_real(self.data_at(basis, idx, sv), modes)
+        """Interpolated real parts of pieces ``idx`` at piece coordinates ``sv`` (``len(idx) x M``), in
+        blocks of about :data:`BLOCK` points."""
+        step = max(1, BLOCK // max(1, sv[0].size))
+        if idx.size <= step:
+            return cluster_real(self.data_at(basis, idx, sv), modes)
+        parts = [cluster_real(self.data_at(basis, idx[i:i + step], sv[i:i + step]), modes)
+                 for i in range(0, idx.size, step)]
+        return {k: np.concatenate([x[k] for x in parts]) for k in parts[0]}
 
 
 def sample_fresh(pieces: Pieces, truth: Truth, basis: Basis, modes: list[str]) -> np.ndarray:
