@@ -19,6 +19,9 @@ import itertools
 
 import numpy as np
 
+#: Matrices per block of :func:`balance` (its temporaries stay small).
+BALANCE_BLOCK = 512
+
 
 def quadratic_matrix_det(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
     """Coefficients of ``det(M s^2 + C s + K)`` for ``k x k`` matrices (batched, ``k <= 3``): shape
@@ -51,10 +54,14 @@ def balance(M: np.ndarray, sweeps: int = 5) -> np.ndarray:
     """Diagonal scalings ``d`` (``batch + (n,)``) that balance the non-negative matrices ``M``
     (``batch + (n, n)``): in ``D^-1 M D`` every row's off-diagonal sum is close to its column's
     (Osborne's iteration, as LAPACK's ``gebal`` does before an eigenvalue computation)."""
+    if M.ndim == 3 and M.shape[0] > BALANCE_BLOCK:        # in blocks of matrices: smaller temporaries
+        blocks = range(0, len(M), BALANCE_BLOCK)
+        return np.concatenate([balance(M[i:i + BALANCE_BLOCK], sweeps) for i in blocks])
     d = np.ones(M.shape[:-1])
     off = M * (1.0 - np.eye(M.shape[-1]))
+    B = np.empty_like(off)
     for _ in range(sweeps):
-        B = off * d[..., None, :] / d[..., :, None]
+        np.divide(np.multiply(off, d[..., None, :], out=B), d[..., :, None], out=B)
         row, col = B.sum(axis=-1), B.sum(axis=-2)
         d = d * np.sqrt(np.where((row > 0) & (col > 0), row / np.where(col > 0, col, 1.0), 1.0))
     return d
