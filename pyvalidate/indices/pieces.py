@@ -100,7 +100,8 @@ class Pieces:
         if not np.isfinite(s).all():                  # at a node: that node's value
             c = np.where(np.isfinite(s), c, (dist == 0).astype(float))
             s = np.where(np.isfinite(s), s, 1.0)
-        return np.matmul(c, np.swapaxes(self.R[idx], 1, 2)) / s
+        # the node data made contiguous (nodes x keys): numpy's stacked product is twice as fast on it
+        return np.matmul(c, np.ascontiguousarray(np.swapaxes(self.R[idx], 1, 2))) / s
 
     def data_at(self, basis: Basis, idx: np.ndarray, sv: np.ndarray) -> dict[str, np.ndarray]:
         """Interpolated node data of pieces ``idx`` at piece coordinates ``sv`` (``len(idx) x M``)."""
