@@ -24,7 +24,7 @@ import numpy as np
 
 from ..models import Model
 from ..parameters import ParameterSet
-from ..quadrature import integrate
+from ..quadrature import CENTRE, integrate
 from .interpolation import cluster_real, map_slope, map_to_speed
 from .pieces import Basis, Pieces, sample_fresh
 from .roots import illinois, polish
@@ -246,11 +246,18 @@ def _integrate(br: _Brackets, v_event: np.ndarray, n: int, modes: list[str], s: 
     keep = hi_s > lo_s
     owner, lo_s, hi_s, lo = owner[keep], lo_s[keep], hi_s[keep], lo[keep]
 
+    centre: dict[str, np.ndarray] = {}
+
     def integrand(idx: np.ndarray, u: np.ndarray) -> dict[str, np.ndarray]:
         pc = owner[idx]
         dv = map_slope(p.a[pc, None], p.b[pc, None], p.sm[pc, None], u)
-        return integrands(br.real_at(pc, u), dv, modes)
+        R = br.real_at(pc, u)
+        if not centre and idx.size == owner.size:    # the first pass, every sub-interval: keep the centres
+            centre.update({x: R[x][:, CENTRE] for x in modes})
+        return integrands(R, dv, modes)
 
     totals = integrate(integrand, p.d[owner], lo_s, hi_s, n, s.quad_atol, s.quad_rtol)
-    centre = br.real_at(owner, (0.5 * (lo_s + hi_s))[:, None])
-    return sums(totals, {x: centre[x][:, 0] for x in modes}, bv[lo + 1] - bv[lo], p.d[owner], n, modes)
+    if not centre:
+        mid = br.real_at(owner, (0.5 * (lo_s + hi_s))[:, None])
+        centre.update({x: mid[x][:, 0] for x in modes})
+    return sums(totals, centre, bv[lo + 1] - bv[lo], p.d[owner], n, modes)
