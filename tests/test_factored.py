@@ -98,8 +98,9 @@ def test_factored_scan_equals_eigenvalue_scan(model_id):
 
 
 def test_designs_that_fail_the_verification_use_eigenvalues(monkeypatch):
-    """Where the factored data differ from the named eigenvalues at the two checked nodes, the design
-    is evaluated by eigenvalues throughout: forcing that for every design gives the eigenvalue scan."""
+    """Where the factored data fail the checks (against the named eigenvalues at the first node, the
+    directly computed polynomial at the node in the fit's widest gap), the design is evaluated by
+    eigenvalues throughout: forcing that for every design gives the eigenvalue scan."""
     m = get_model("full-hands-off")
     p = _designs(40, 5)
     eig = compute(dataclasses.replace(m, state_polynomial=None), p)

@@ -67,11 +67,13 @@ def speed_degree(P0: np.ndarray, P1: np.ndarray, P2: np.ndarray) -> int:
 class SpeedPolynomial:
     """The characteristic polynomials of a batch of designs as polynomials in the speed: their
     coefficients at the interpolation ``speeds`` (``coef``: ``(n + 1, designs, speeds)``, highest
-    power first) with the barycentric ``weights``."""
+    power first) with the barycentric ``weights``; from :meth:`fit`, the ``scaling`` ``d``
+    (``(designs, n)``) that balanced each design's state matrices (``D^-1 A D``)."""
 
     speeds: np.ndarray
     weights: np.ndarray
     coef: np.ndarray
+    scaling: np.ndarray | None = None
 
     @classmethod
     def fit(cls, poly: tuple[np.ndarray, np.ndarray, np.ndarray], v_lo: float, v_hi: float
@@ -92,7 +94,15 @@ class SpeedPolynomial:
             Pi = [X[:, :, i:i + step] for X in P]
             A = Pi[0] + Pi[1] * speeds + (Pi[2] * speeds**2 if P2.any() else 0.0)   # (n, n, designs, speeds)
             coef[:, i:i + step] = hessenberg_charpoly(A, overwrite=True)
-        return cls(speeds, bary_weights(speeds), coef)
+        return cls(speeds, bary_weights(speeds), coef, d)
+
+    def direct(self, poly: tuple[np.ndarray, np.ndarray, np.ndarray], v: float) -> np.ndarray:
+        """The coefficients at the speed ``v`` computed from the state matrices there (``poly`` as in
+        :meth:`fit`, the same balancing), not interpolated: ``(n + 1, designs)``."""
+        assert self.scaling is not None
+        d = self.scaling
+        A = (poly[0] + v * poly[1] + v**2 * poly[2]) * (d[:, None, :] / d[:, :, None])
+        return hessenberg_charpoly(np.moveaxis(A, 0, -1).copy(), overwrite=True)
 
     @classmethod
     def sample(cls, characteristic: Callable[[ParameterSet, np.ndarray], np.ndarray], params: ParameterSet,

@@ -92,28 +92,34 @@ class Truth:
 
     def _tire_nodes(self, V: np.ndarray, modes: list[str]
                     ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], np.ndarray]:
-        """The tire models: named eigenvalues at ``V[0]`` (the seeds) and at one node in the widest gap
-        of the interpolation speeds (a check of the fit); the factors followed along ``V`` from the
-        first. Designs where a node does not settle, is not named as the clusters, or differs from the
-        eigenvalues at the two checked nodes are evaluated by eigenvalues at every node."""
-        assert self._speed is not None
+        """The tire models: named eigenvalues at ``V[0]`` (the seeds, and a check of the polynomial);
+        the factors followed along ``V`` from the first. At one node in the widest gap of the
+        interpolation speeds the factors are compared with those of the polynomial computed there
+        directly (a check of the fit). Designs where a node does not settle, is not named as the
+        clusters, or fails either check are evaluated by eigenvalues at every node."""
+        assert self._speed is not None and self._poly is not None
         fit = self._speed.speeds
         gap = int(np.argmax(np.diff(fit)))
         check = int(np.argmin(np.abs(V - 0.5 * (fit[gap] + fit[gap + 1]))))
-        sw = self.sweep(None, V[[0, check]])
-        ambiguous = sw.ambiguous.any(axis=-1)
-        known = node_data(sw, modes)
+        sw = self.sweep(None, V[:1])
+        ambiguous = sw.ambiguous[:, 0].copy()
+        known = {k: x[:, 0] for k, x in node_data(sw, modes).items()}
         lags = sw.roots["tire-lag"][:, 0]
         slow_lags = np.take_along_axis(lags, np.argsort(np.abs(lags.imag), axis=-1)[:, :2], axis=-1)
-        start = (np.stack([known[f"slow:{i}"][:, 0] for i in range(1, 5)]),
-                 np.stack([known[f"wobble:{i}"][:, 0] for i in range(1, 3)]), monic_from_roots(slow_lags)[1:])
+        start = (np.stack([known[f"slow:{i}"] for i in range(1, 5)]),
+                 np.stack([known[f"wobble:{i}"] for i in range(1, 3)]), monic_from_roots(slow_lags)[1:])
         rho = -V[None, :] * self._inv_sigma()[:, None]
-        (S, W, _), ok = follow(self._speed.at(None, V), V, start, rho)
+        factors, ok = follow(self._speed.at(None, V), V, start, rho)
+        S, W = factors[:2]
         data = {f"slow:{i}": S[i - 1] for i in range(1, 5)} | {f"wobble:{i}": W[i - 1] for i in range(1, 3)}
-        for j, node in enumerate((0, check)):
-            for k, x in known.items():
-                ok &= np.abs(data[k][:, node] - x[:, j]) <= VERIFY_RTOL * (1.0 + np.abs(x[:, j]))
-                data[k][:, node] = x[:, j]
+        for k, x in known.items():
+            ok &= np.abs(data[k][:, 0] - x) <= VERIFY_RTOL * (1.0 + np.abs(x))
+            data[k][:, 0] = x
+        direct, ok_direct = clusters(self._speed.direct(self._poly, float(V[check])),
+                                     tuple(f[:, :, check] for f in factors), rho[:, check])
+        ok &= ok_direct
+        for got, want in zip(factors[:2], direct[:2], strict=True):
+            ok &= (np.abs(got[:, :, check] - want) <= VERIFY_RTOL * (1.0 + np.abs(want))).all(axis=0)
         self._eig = ~ok | ambiguous
         self._by_eigenvalues(np.nonzero(self._eig & ~ambiguous)[0], V, modes, data, ambiguous)
         return data, {x: sw.real(x)[:, 0] for x in modes}, ambiguous
