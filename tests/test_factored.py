@@ -110,6 +110,28 @@ def test_designs_that_fail_the_verification_use_eigenvalues(monkeypatch):
         np.testing.assert_allclose(forced[name], eig[name], rtol=1e-12, atol=1e-12, err_msg=name)
 
 
+def test_a_poor_fit_fails_the_direct_check(monkeypatch):
+    """Coefficients off by 1e-6 relative at one interpolation speed (the start of the fit's widest gap)
+    pass the check at ``v_min`` (a speed of the fit, untouched) but not the comparison with the
+    polynomial computed directly at the node in that gap: every design is then evaluated by
+    eigenvalues, and the scan equals the eigenvalue scan (with the poor fit it would not)."""
+    m = get_model("full-hands-off")
+    p = _designs(20, 6)
+    eig = compute(dataclasses.replace(m, state_polynomial=None), p)
+    fit = SpeedPolynomial.fit
+
+    def poor(poly, v_lo, v_hi):
+        good = fit(poly, v_lo, v_hi)
+        coef = good.coef.copy()
+        coef[1:, :, int(np.argmax(np.diff(good.speeds)))] *= 1.0 + 1e-6
+        return dataclasses.replace(good, coef=coef)
+
+    monkeypatch.setattr(SpeedPolynomial, "fit", staticmethod(poor))
+    forced = compute(m, p)
+    for name in ("v_weave", "v_wobble", "Ssr2", "Ssr3", "A_weave", "A_capsize", "A_wobble", "SsA3"):
+        np.testing.assert_allclose(forced[name], eig[name], rtol=1e-12, atol=1e-12, err_msg=name)
+
+
 def test_reference_scan_does_not_use_the_polynomial():
     """The reference scan stays on eigenvalues: it is the same with and without the speed polynomial."""
     m = get_model("full-hands-on")
