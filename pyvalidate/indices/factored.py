@@ -40,6 +40,10 @@ MAX_SPEED_DEGREE = 12
 #: The squared root difference of a pair with |Im| = FAST_PAIR: the naming's threshold of fast pairs.
 FAST_DISC = -4.0 * FAST_PAIR**2
 
+#: Matrices per block of the Hessenberg reduction of the fit (measured on 2,048 designs at 9 speeds:
+#: blocks of 4,096 matrices take about 0.7 of the time of one pass over all 18,432).
+HESSENBERG_BLOCK = 4096
+
 Factors = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
@@ -63,11 +67,13 @@ def speed_degree(P0: np.ndarray, P1: np.ndarray, P2: np.ndarray) -> int:
 class SpeedPolynomial:
     """The characteristic polynomials of a batch of designs as polynomials in the speed: their
     coefficients at the interpolation ``speeds`` (``coef``: ``(n + 1, designs, speeds)``, highest
-    power first) with the barycentric ``weights``."""
+    power first) with the barycentric ``weights``; from :meth:`fit`, the ``scaling`` ``d``
+    (``(designs, n)``) that balanced each design's state matrices (``D^-1 A D``)."""
 
     speeds: np.ndarray
     weights: np.ndarray
     coef: np.ndarray
+    scaling: np.ndarray | None = None
 
     @classmethod
     def fit(cls, poly: tuple[np.ndarray, np.ndarray, np.ndarray], v_lo: float, v_hi: float
@@ -82,8 +88,21 @@ class SpeedPolynomial:
         d = balance(np.abs(P0) + v_hi * np.abs(P1) + v_hi**2 * np.abs(P2))    # one scaling per design
         scale = d[:, None, :] / d[:, :, None]
         P = [np.moveaxis(X * scale, 0, -1)[..., None] for X in (P0, P1, P2)]    # (n, n, designs, 1)
-        A = P[0] + P[1] * speeds + (P[2] * speeds**2 if P2.any() else 0.0)     # (n, n, designs, speeds)
-        return cls(speeds, bary_weights(speeds), hessenberg_charpoly(A, overwrite=True))
+        coef = np.empty((P0.shape[-1] + 1, P0.shape[0], speeds.size))
+        step = max(1, HESSENBERG_BLOCK // speeds.size)
+        for i in range(0, P0.shape[0], step):             # in blocks of designs: the arrays stay smaller
+            Pi = [X[:, :, i:i + step] for X in P]
+            A = Pi[0] + Pi[1] * speeds + (Pi[2] * speeds**2 if P2.any() else 0.0)   # (n, n, designs, speeds)
+            coef[:, i:i + step] = hessenberg_charpoly(A, overwrite=True)
+        return cls(speeds, bary_weights(speeds), coef, d)
+
+    def direct(self, poly: tuple[np.ndarray, np.ndarray, np.ndarray], v: float) -> np.ndarray:
+        """The coefficients at the speed ``v`` computed from the state matrices there (``poly`` as in
+        :meth:`fit`, the same balancing), not interpolated: ``(n + 1, designs)``."""
+        assert self.scaling is not None
+        d = self.scaling
+        A = (poly[0] + v * poly[1] + v**2 * poly[2]) * (d[:, None, :] / d[:, :, None])
+        return hessenberg_charpoly(np.moveaxis(A, 0, -1).copy(), overwrite=True)
 
     @classmethod
     def sample(cls, characteristic: Callable[[ParameterSet, np.ndarray], np.ndarray], params: ParameterSet,
@@ -100,8 +119,8 @@ class SpeedPolynomial:
         design): ``(n + 1,) + v.shape`` (``(n + 1, designs, S)`` for shared speeds)."""
         L = lagrange(self.speeds, self.weights, v)
         coef = self.coef if di is None else self.coef[:, di]
-        if v.ndim == 1:
-            return np.einsum("cdj,sj->cds", coef, L)
+        if v.ndim == 1:                                 # one matrix product (BLAS): 4x the einsum's speed
+            return (coef.reshape(-1, coef.shape[-1]) @ L.T).reshape(*coef.shape[:2], L.shape[0])
         return np.einsum("cdj,dsj->cds", coef, L)
 
 
