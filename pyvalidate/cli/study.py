@@ -61,7 +61,7 @@ def add_commands(sub: Any) -> None:
                    help="seed of the Sobol sequence (default: from the study file)")
     p.add_argument("--chunk-size", metavar="N", default=None,
                    type=int_option("--chunk-size", 1, MAX_CHUNK, " (a worker's memory grows with it)"),
-                   help="designs per evaluated and saved chunk (default: from the study file, 2048)")
+                   help="designs per evaluated and saved chunk (default: from the study file, 4096)")
     p.add_argument("--out", metavar="DIR", default=DEFAULT_OUT,
                    help=f"results folder (default: {DEFAULT_OUT})")
     p.add_argument("--workers", metavar="N|dask", type=_workers, default=None,

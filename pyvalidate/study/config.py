@@ -279,7 +279,7 @@ def _settings(tables: Mapping[str, Mapping[str, Any]], overrides: Mapping[str, A
     values: dict[str, Any] = {
         "name": study.get("name", "study"), "description": study.get("description", ""),
         "samples": study.get("samples"), "seed": study.get("seed"), "models": study.get("models"),
-        "indices": study.get("indices", list(INDEX_NAMES)), "chunk_size": study.get("chunk_size", 2048),
+        "indices": study.get("indices", list(INDEX_NAMES)), "chunk_size": study.get("chunk_size", 4096),
         "v_max": speeds.get("v_max", 10.0),
         "bootstrap_resamples": sens.get("bootstrap_resamples", 100),
         "confidence_level": sens.get("confidence_level", 0.95),
