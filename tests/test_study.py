@@ -36,6 +36,7 @@ from pyvalidate.study import (
     run_study,
     write_outputs,
 )
+from pyvalidate.study.backends import SidePool
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -342,6 +343,17 @@ def test_study_writes_every_output_file(reference_run):
         assert fig in html
     summary = (out / "summary.md").read_text()
     assert "| v_wobble | not applicable: model wcbm has no wobble mode |" in summary
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_side_pool_gives_results_in_order_and_the_errors_of_its_calls(workers):
+    with SidePool(workers) as side:
+        for k in (3, 1, 2):
+            side.submit(f"pow{k}", pow, 2, k)
+        assert list(side.results().items()) == [("pow3", 8), ("pow1", 2), ("pow2", 4)]
+        side.submit("bad", math.sqrt, -1.0)
+        with pytest.raises(ValueError, match="math domain error"):
+            side.results()
 
 
 def test_two_processes_make_the_same_files_as_one(small_config, reference_run, tmp_path):

@@ -3,13 +3,16 @@ on a Dask cluster; :func:`make_backend` chooses."""
 
 from __future__ import annotations
 
+import functools
 import multiprocessing
 import os
+import queue
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
@@ -87,37 +90,76 @@ class SidePool:
     """Short side work (figures, tables) on up to ``workers`` local processes, each call submitted as
     soon as its inputs exist while the main work goes on. :meth:`results` gives every result by key,
     in the order of submission. With one worker the calls run here, in that order, when the results
-    are asked for. The workers end with this process and leave Ctrl-C to it; :meth:`close` cancels
-    what has not started."""
+    are asked for. The processes are started and given the calls by a thread of this process, so
+    that no caller waits for them to start (a fork server still importing, about 2 s). The workers
+    end with this process and leave Ctrl-C to it; :meth:`close` cancels what has not started."""
 
     def __init__(self, workers: int) -> None:
         self.workers = max(1, workers)
-        self._pool: ProcessPoolExecutor | None = None
         self._calls: list[tuple[Any, Callable[..., Any], tuple[Any, ...]]] = []
         self._futures: dict[Any, Future] = {}
+        self._queue: queue.SimpleQueue | None = None
+        self._thread: threading.Thread | None = None
+        self._pool: ProcessPoolExecutor | None = None
 
     def submit(self, key: Any, fn: Callable[..., Any], *args: Any) -> None:
-        if self.workers > 1:
-            if self._pool is None:
-                self._pool = ProcessPoolExecutor(max_workers=self.workers,
-                                                 mp_context=multiprocessing.get_context(start_method()),
-                                                 initializer=_quiet_worker, initargs=(os.getpid(),))
-            self._futures[key] = self._pool.submit(fn, *args)
         self._calls.append((key, fn, args))
+        if self.workers > 1:
+            if self._thread is None:
+                self._queue = queue.SimpleQueue()
+                self._thread = threading.Thread(target=self._forward, name="side-pool", daemon=True)
+                self._thread.start()
+            self._futures[key] = mine = Future()
+            assert self._queue is not None
+            self._queue.put((mine, fn, args))
+
+    def _forward(self) -> None:
+        """The thread: hand each queued call to the processes (the first one starts them)."""
+        assert self._queue is not None
+        self._pool = ProcessPoolExecutor(max_workers=self.workers,
+                                         mp_context=multiprocessing.get_context(start_method()),
+                                         initializer=_quiet_worker, initargs=(os.getpid(),))
+        while (item := self._queue.get()) is not None:
+            mine, fn, args = item
+            if not mine.set_running_or_notify_cancel():
+                continue
+            try:
+                theirs = self._pool.submit(fn, *args)
+            except BaseException as exc:  # a broken pool, no processes: the caller gets it
+                mine.set_exception(exc)
+                continue
+            theirs.add_done_callback(functools.partial(_relay, mine))
 
     def results(self) -> dict[Any, Any]:
         return {key: self._futures[key].result() if key in self._futures else fn(*args)
                 for key, fn, args in self._calls}
 
     def close(self) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
+        if self._thread is not None:
+            for fut in self._futures.values():
+                fut.cancel()  # those not handed on yet
+            assert self._queue is not None
+            self._queue.put(None)
+            self._thread.join()
+            self._thread = None
+            if self._pool is not None:
+                self._pool.shutdown(wait=True, cancel_futures=True)
 
     def __enter__(self) -> SidePool:
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _relay(mine: Future, theirs: Future) -> None:
+    """Copy the outcome of the process pool's future ``theirs`` to the caller's ``mine``."""
+    if theirs.cancelled():
+        mine.set_exception(CancelledError())
+    elif theirs.exception() is not None:
+        mine.set_exception(theirs.exception())
+    else:
+        mine.set_result(theirs.result())
 
 
 def map_local(fn: Callable[..., Any], calls: list[tuple[Any, ...]], workers: int,
@@ -146,7 +188,6 @@ def _die_with_parent(main_pid: int) -> None:
     with the main process) dies; everywhere a daemon thread checks the main process twice
     a second.
     """
-    import threading
 
     if sys.platform.startswith("linux"):
         try:
