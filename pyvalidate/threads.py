@@ -4,7 +4,10 @@ The cross-check does thousands of linear-algebra calls on matrices of a few
 dozen rows (Jacobians, Hankel matrices of the ERA, matrix exponentials). A
 multi-threaded OpenBLAS gains nothing on such sizes and, on a machine whose
 cores are busy, loses a lot: its threads wait for each other (measured here: a
-120 x 120 SVD 0.01 s on one thread, 0.3-1 s on two contended threads).
+120 x 120 SVD 0.01 s on one thread, 0.3-1 s on two contended threads). The study's
+workers, which each fill a core, evaluate their chunks with one thread too (the engine's
+interpolants are matrix products: two threads per worker on two cores cost the default
+study a fifth more CPU, ``docs/performance.md``).
 :func:`blas_threads` sets the thread count of every OpenBLAS loaded into the
 process (NumPy's and SciPy's wheels each bundle one) for the duration of a
 ``with`` block and restores it afterwards, like ``threadpoolctl`` does, which

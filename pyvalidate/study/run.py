@@ -36,6 +36,7 @@ from ..errors import InputError, OutputError, PyvalidateError
 from ..indices import IndexSettings, compute
 from ..models import get_model
 from ..sensitivity import IndexSensitivity, analyse_index, derived_seed, saltelli_sample
+from ..threads import blas_threads
 from ..variants import applicable
 from . import report, tables
 from .backends import SidePool, _Backend, _Processes, make_backend
@@ -70,7 +71,8 @@ def evaluate_chunk(model: str, names: tuple[str, ...], rows: np.ndarray, v_max: 
         choices = dict(variants or {})
         params = apply_design({name: rows[:, j] for j, name in enumerate(names)},
                               wheel_scaling=choices.pop("wheel_scaling", DEFAULT_WHEEL_SCALING))
-        res = compute(get_model(model, applicable(model, choices)), params, IndexSettings(v_max=v_max))
+        with blas_threads(1):  # one per worker: the workers fill the cores (pyvalidate.threads)
+            res = compute(get_model(model, applicable(model, choices)), params, IndexSettings(v_max=v_max))
     except PyvalidateError as exc:  # say which designs; same class, so the exit code is kept
         raise type(exc)(f"model {model}, {len(rows)} designs of one chunk: {exc}") from exc
     values = np.stack([np.asarray(res.values[k], dtype=float) for k in indices], axis=1)
