@@ -39,7 +39,7 @@ from ..sensitivity import IndexSensitivity, analyse_index, derived_seed, saltell
 from ..threads import blas_threads
 from ..variants import applicable
 from . import report, tables
-from .backends import SidePool, _Backend, _Processes, make_backend
+from .backends import SidePool, _Backend, _InProcess, _Processes, default_workers, make_backend
 from .config import StudyConfig
 from .machine import peak_rss
 from .results import (
@@ -141,9 +141,10 @@ def run_study(config: StudyConfig, out: str | Path, *, workers: int | str | None
     t_start = t_backend = time.perf_counter()
     backend = make_backend(workers, scheduler, client)  # a bad scheduler fails here, before any file
     backend_startup = time.perf_counter() - t_backend
-    # the designs tables and figures as each model finishes, on as many local processes as the
-    # evaluation has (here, at the end, where it runs on Dask or here)
-    side = SidePool(backend.workers if isinstance(backend, _Processes) else 1)
+    # the designs tables and figures as each model finishes, on local processes: as many as the
+    # evaluation has, the CPUs available beside a Dask cluster, none (here, at the end) with one worker
+    side = SidePool(backend.workers if isinstance(backend, _Processes)
+                    else 1 if isinstance(backend, _InProcess) else default_workers())
     try:
         try:
             results = _compute(config, out, backend, backend_startup, resume, stale, progress, on_chunk,
