@@ -48,7 +48,7 @@ def run_suite(out: Path, quick: bool = False, fmu_dir: Path = Path("fmus"),
     t0 = time.perf_counter()
     warm_up(workers)  # the cross-check's worker server imports meanwhile
     # the reference-bicycle figures on side processes while the FMUs are built, the cross-check's report
-    # while the study runs (in this process, at the end, for one worker)
+    # and the study's tables and figures while the study runs (in this process, for one worker)
     side = SidePool(resolve_workers(workers, len(MODELS)))
     try:
         return _run(out, quick, fmu_dir, workers, side, t0)
@@ -93,7 +93,7 @@ def _run(out: Path, quick: bool, fmu_dir: Path, workers: int | None, side: SideP
     config = load_study(None, {"samples": QUICK_SAMPLES} if quick else None)
     study_dir = out / "study"
     _say(f"study: {config.n_designs} designs x {len(config.models)} models")
-    run_study(config, study_dir, workers=workers, resume=True, progress=True, stale="recompute")
+    run_study(config, study_dir, workers=workers, resume=True, progress=True, stale="recompute", side=side)
     timings["study"] = time.perf_counter() - t
     t = time.perf_counter()
     finish_crosscheck()

@@ -48,12 +48,12 @@ def start_report(report: CrosscheckReport, out: Path, side: SidePool) -> Callabl
         raise InputError(f"--report {str(out)!r}: exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
     for m in sorted(report.models, key=lambda m: -_size(m)):
-        side.submit(("crosscheck section", m.model), _model_section, m, out)
+        side.submit(_key(out, m), _model_section, m, out)
     return lambda: _write_pages(report, out, side)
 
 
 def _write_pages(report: CrosscheckReport, out: Path, side: SidePool) -> Path:
-    done = side.results()
+    done = side.results([_key(out, m) for m in report.models])
     s = report.models[0].settings if report.models else None
     lines = ["# pyvalidate crosscheck", "",
              f"**Verdict: {'PASS' if report.passed else 'FAIL'}** — {len(report.models)} model(s), "
@@ -76,7 +76,7 @@ def _write_pages(report: CrosscheckReport, out: Path, side: SidePool) -> Path:
                      f"{_fmt(m.max_error('response'))} | {_fmt(m.max_error('identified-mode'))} |")
     lines.append("")
     for m in report.models:
-        lines += done[("crosscheck section", m.model)]
+        lines += done[_key(out, m)]
     lines += ["## Environment", "",
               f"pyvalidate {__version__}, Python {sys.version.split()[0]}, {platform.platform()}", ""]
     page = out / "crosscheck.md"
@@ -84,6 +84,11 @@ def _write_pages(report: CrosscheckReport, out: Path, side: SidePool) -> Path:
     write_text_atomic(out / "crosscheck.json", json.dumps(
         {**report.summary(), "details": [_details(m) for m in report.models]}, indent=1))
     return page
+
+
+def _key(out: Path, m: ModelCrosscheck) -> tuple[str, str, str]:
+    """The side pool's key of a model's section (the pool may serve other work)."""
+    return ("crosscheck section", str(out), m.model)
 
 
 def _size(m: ModelCrosscheck) -> int:

@@ -98,6 +98,7 @@ class SidePool:
         self.workers = max(1, workers)
         self._calls: list[tuple[Any, Callable[..., Any], tuple[Any, ...]]] = []
         self._futures: dict[Any, Future] = {}
+        self._done: dict[Any, Any] = {}
         self._queue: queue.SimpleQueue | None = None
         self._thread: threading.Thread | None = None
         self._pool: ProcessPoolExecutor | None = None
@@ -130,9 +131,16 @@ class SidePool:
                 continue
             theirs.add_done_callback(functools.partial(_relay, mine))
 
-    def results(self) -> dict[Any, Any]:
-        return {key: self._futures[key].result() if key in self._futures else fn(*args)
-                for key, fn, args in self._calls}
+    def results(self, keys: Iterable[Any] | None = None) -> dict[Any, Any]:
+        """The results of the calls with ``keys`` (default: every call), waited for or run here."""
+        wanted = None if keys is None else set(keys)
+        out = {}
+        for key, fn, args in self._calls:
+            if wanted is None or key in wanted:
+                if key not in self._done:
+                    self._done[key] = self._futures[key].result() if key in self._futures else fn(*args)
+                out[key] = self._done[key]
+        return out
 
     def close(self) -> None:
         if self._thread is not None:

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import sys
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -108,7 +108,7 @@ def check_study(config: StudyConfig, out: str | Path, resume: bool = False, stal
 def run_study(config: StudyConfig, out: str | Path, *, workers: int | str | None = None,
               scheduler: str | None = None, client: Any = None, resume: bool = False,
               progress: bool = True, on_chunk: Callable[[Chunk], None] | None = None,
-              figures: bool = True, stale: str = "error") -> StudyResults:
+              figures: bool = True, stale: str = "error", side: SidePool | None = None) -> StudyResults:
     """Run the study ``config`` into the folder ``out`` and write every output file.
 
     Parameters
@@ -133,6 +133,9 @@ def run_study(config: StudyConfig, out: str | Path, *, workers: int | str | None
         Called with each chunk after it is saved (for tests and tools).
     figures : bool
         Draw the figures and the report.
+    side : SidePool, optional
+        Local processes already running to make the designs tables and figures on (left open);
+        default: a pool of the study's own.
     """
     if stale not in ("error", "recompute"):
         raise InputError(f"stale = {stale!r}: must be 'error' or 'recompute'")
@@ -143,17 +146,21 @@ def run_study(config: StudyConfig, out: str | Path, *, workers: int | str | None
     backend_startup = time.perf_counter() - t_backend
     # the designs tables and figures as each model finishes, on local processes: as many as the
     # evaluation has, the CPUs available beside a Dask cluster, none (here, at the end) with one worker
-    side = SidePool(backend.workers if isinstance(backend, _Processes)
-                    else 1 if isinstance(backend, _InProcess) else default_workers())
+    own = side is None
+    if side is None:
+        side = SidePool(backend.workers if isinstance(backend, _Processes)
+                        else 1 if isinstance(backend, _InProcess) else default_workers())
+    finish = _Finisher(config, out, side, figures)
     try:
         try:
             results = _compute(config, out, backend, backend_startup, resume, stale, progress, on_chunk,
-                               _Finisher(config, out, side, figures))
+                               finish)
         finally:
             backend.close()
-        _write_all(results, figures, t_start, side)
+        _write_all(results, figures, t_start, side, finish.keys)
     finally:
-        side.close()
+        if own:
+            side.close()
     return results
 
 
@@ -190,12 +197,13 @@ def _compute(config: StudyConfig, out: Path, backend: _Backend, backend_startup:
                         chunks_reused=plan.reused, chunks_computed=len(plan.tasks))
 
 
-def _write_all(results: StudyResults, figures: bool, t_start: float, side: SidePool) -> None:
+def _write_all(results: StudyResults, figures: bool, t_start: float, side: SidePool, keys: list[Any]
+               ) -> None:
     """:func:`write_outputs`; a failure says that every chunk is saved (a resumed run writes the same
     tables)."""
     hint = f"every chunk is saved in {str(results.out / CHUNK_DIR)!r}: make room and run again with --resume"
     try:
-        write_outputs(results, figures=figures, t_start=t_start, side=side)
+        write_outputs(results, figures=figures, t_start=t_start, side=side, side_keys=keys)
     except OutputError as exc:
         raise OutputError(f"{exc}; {hint}") from None
     except OSError as exc:
@@ -338,12 +346,13 @@ class _Finisher:
         self.results: dict[str, dict[str, IndexSensitivity]] = {}
         self.seconds = 0.0
         self.rows: list[str] | None = None
+        self.keys: list[Any] = []  # of the calls given to the side pool
 
     def start(self) -> None:
         if self.figures:
             c = self.config
             for key, fn, args in report.eig_figure_calls(self.out, list(c.models), c.v_max):
-                self.side.submit(key, fn, *args)
+                self._submit(key, fn, *args)
 
     def model(self, m: str, r: ModelResults) -> None:
         t = time.perf_counter()
@@ -356,14 +365,19 @@ class _Finisher:
         if self.rows is None and len(self.X) <= SHARED_ROWS_MAX:  # the designs' text, once for every model
             self.rows = tables.design_rows(self.X)
         name = f"designs-{m}.csv"
-        self.side.submit(name, tables.write_designs_csv, self.out / name, c.parameter_names, self.X,
-                         r.indices, r.values, r.ambiguous, r.exchange, tables.DESIGNS_BLOCK, self.rows)
+        self._submit(name, tables.write_designs_csv, self.out / name, c.parameter_names, self.X,
+                     r.indices, r.values, r.ambiguous, r.exchange, tables.DESIGNS_BLOCK, self.rows)
         if self.figures:
             names = c.parameter_names
             calls = report.study_figure_calls(self.out, m, tables.model_sensitivity_json(names, r, per),
                                               tables.model_correlation_json(names, per), list(names))
             for key, fn, args in calls:
-                self.side.submit(key, fn, *args)
+                self._submit(key, fn, *args)
+
+    def _submit(self, name: str, fn: Callable[..., Any], *args: Any) -> None:
+        key = (str(self.out), name)  # this study's, in a pool that may serve others
+        self.keys.append(key)
+        self.side.submit(key, fn, *args)
 
 
 def _progress_bar(total: int, initial: int, enabled: bool, desc: str, unit: str) -> Any:
@@ -374,18 +388,19 @@ def _progress_bar(total: int, initial: int, enabled: bool, desc: str, unit: str)
 
 
 def write_outputs(res: StudyResults, figures: bool = True, t_start: float | None = None,
-                  figure_workers: int = 1, side: SidePool | None = None) -> list[str]:
+                  figure_workers: int = 1, side: SidePool | None = None, side_keys: Sequence[Any] = ()
+                  ) -> list[str]:
     """Write every output file of ``res`` into ``res.out``; returns the file names (relative).
     ``figure_workers``: local processes the figures are drawn on (the same files for any number).
     ``side``: the pool that :func:`run_study` gave the designs tables and figures to as each model
-    finished; what it has not done yet is waited for here."""
+    finished, under ``side_keys``; what it has not done yet is waited for here."""
     out = res.out
     files, sens, corr = tables.write_tables(res, designs=side is None)
     t = time.perf_counter()
     if side is not None:
-        done = side.results()
+        done = side.results(side_keys)
         if figures:
-            files += [n for m in res.models for key in (f"{FIGURE_DIR}/{kind}-{m}.png"
+            files += [n for m in res.models for key in ((str(out), f"{FIGURE_DIR}/{kind}-{m}.png")
                                                         for kind in ("variance", "correlation", "eig"))
                       if key in done for n in done[key]]
     elif figures:
