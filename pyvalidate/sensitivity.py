@@ -115,9 +115,9 @@ def sobol_indices(parameters: Sequence[DesignParameter], Y: np.ndarray, num_resa
     The estimates are SALib's own estimator functions on the standardised outputs, as
     ``analyze.sobol`` calls them; the bootstrap confidence half-widths repeat its loop on the
     same resamples with the work that does not depend on the parameter done once
-    (:func:`_bootstrap`): equal to ``analyze.sobol`` to the bit at about a tenth of its CPU
-    (``tests/test_study.py``). The higher-order share ``1 - sum S1 - sum S2`` gets its
-    confidence interval from the same resamples.
+    (:func:`_bootstrap`): equal to ``analyze.sobol`` to the bit (``tests/test_sensitivity.py``) at
+    about a twentieth of its time (``benchmarks/bench_sensitivity.py``). The higher-order share
+    ``1 - sum S1 - sum S2`` gets its confidence interval from the same resamples.
     """
     from SALib.analyze import sobol as salib_analyze
     from scipy.stats import norm
@@ -189,25 +189,29 @@ def _bootstrap(A: np.ndarray, B: np.ndarray, AB: np.ndarray, BA: np.ndarray, r: 
     N, D = AB.shape
     R = r.shape[1]
     pairs = list(zip(*np.triu_indices(D, 1), strict=True))
-    Ar, Br = A[r], B[r]
-    spread = float(max(Ar.max(), Br.max()) - min(Ar.min(), Br.min()))  # np.ptp(np.r_[A[r], B[r]])
-    if spread <= np.finfo(float).eps:  # SALib warns and returns zeros for every resampled estimate
-        zeros = np.zeros((D, R))
-        return _Resampled(zeros, zeros, np.zeros((len(pairs), R)), np.zeros(R), spread, 2 * D + len(pairs))
-    out = _Resampled(np.empty((D, R)), np.empty((D, R)), np.empty((len(pairs), R)), np.empty(R), spread, 0)
+    out = _Resampled(np.empty((D, R)), np.empty((D, R)), np.empty((len(pairs), R)), np.empty(R), 0.0, 0)
     per_block = max(2, (block_bytes or BOOTSTRAP_BLOCK_BYTES) // (8 * N * D))
+    low, high = np.inf, -np.inf  # of all resampled A and B outputs: np.ptp(np.r_[A[r], B[r]])
     for cols in np.array_split(np.arange(R), max(1, R // per_block)):
         cut = slice(cols[0], cols[-1] + 1)  # C order, as SALib's r: the sums run down each column
-        _bootstrap_block(A, B, AB, BA, np.ascontiguousarray(r[:, cut]), pairs, out, cut)
+        lo, hi = _bootstrap_block(A, B, AB, BA, np.ascontiguousarray(r[:, cut]), pairs, out, cut)
+        low, high = min(low, lo), max(high, hi)
+    out.spread = float(high - low)
+    if out.spread <= np.finfo(float).eps:  # SALib warns and returns zeros for every resampled estimate
+        zeros = np.zeros((D, R))
+        return _Resampled(zeros, zeros, np.zeros((len(pairs), R)), np.zeros(R), out.spread,
+                          2 * D + len(pairs))
     return out
 
 
 def _bootstrap_block(A: np.ndarray, B: np.ndarray, AB: np.ndarray, BA: np.ndarray, r: np.ndarray,
-                     pairs: list[tuple[int, int]], out: _Resampled, cols: slice) -> None:
-    """The estimates of the resamples ``r`` (N, k) into the columns ``cols`` of ``out``."""
+                     pairs: list[tuple[int, int]], out: _Resampled, cols: slice) -> tuple[float, float]:
+    """The estimates of the resamples ``r`` (N, k) into the columns ``cols`` of ``out``; returns the
+    smallest and largest of their A and B outputs."""
     D = AB.shape[1]
     Ar, Br = A[r], B[r]
-    var = np.var(np.r_[Ar, Br], axis=0)
+    y = np.r_[Ar, Br]
+    var = np.var(y, axis=0)
     where = var > np.finfo(float).eps
     out.var[cols] = var
 
@@ -225,6 +229,7 @@ def _bootstrap_block(A: np.ndarray, B: np.ndarray, AB: np.ndarray, BA: np.ndarra
         if k == j + 1:
             BAr = BA[r, j]
         out.s2[i, cols] = ratio(np.mean(BAr * ABr[k] - AB0, axis=0)) - s1[j] - s1[k]
+    return float(y.min()), float(y.max())
 
 
 def pearson(X: np.ndarray, y: np.ndarray) -> np.ndarray:
