@@ -5,6 +5,7 @@ Small samples and the WCBM only; the full study is in ``benchmarks/bench_study.p
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 import os
@@ -36,7 +37,7 @@ from pyvalidate.study import (
     run_study,
     write_outputs,
 )
-from pyvalidate.study.backends import SidePool
+from pyvalidate.study.backends import FORKSERVER_PRELOAD, SidePool
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -354,6 +355,17 @@ def test_side_pool_gives_results_in_order_and_the_errors_of_its_calls(workers):
         side.submit("bad", math.sqrt, -1.0)
         with pytest.raises(ValueError, match="math domain error"):
             side.results()
+
+
+def test_the_fork_server_preloads_the_module_of_the_evaluation():
+    """multiprocessing skips a preload module that fails to import, without a word: the names must be
+    modules, and the evaluation's function must live in one of them (else every worker imports it
+    again, docs/performance.md)."""
+    for name in FORKSERVER_PRELOAD:
+        importlib.import_module(name)
+    from pyvalidate.study import evaluate_chunk
+
+    assert evaluate_chunk.__module__ in FORKSERVER_PRELOAD
 
 
 def test_two_processes_make_the_same_files_as_one(small_config, reference_run, tmp_path):

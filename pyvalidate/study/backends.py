@@ -80,10 +80,20 @@ class _Processes(_Backend):
         self.pool.shutdown(wait=True, cancel_futures=True)
 
 
+#: The module of the study's process functions (the evaluation's and the side pool's), which every
+#: one of its processes would import first (about 0.6 s of CPU each): the fork server imports it
+#: once and its children inherit it (``docs/performance.md``).
+FORKSERVER_PRELOAD = ("pyvalidate.study.run",)
+
+
 def start_method() -> str:
     """forkserver where the platform has it (safe with the threads tqdm and numpy may have started;
-    Python 3.14's default), else spawn."""
-    return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+    Python 3.14's default), else spawn. A fork server not yet started will import
+    :data:`FORKSERVER_PRELOAD` (a caller that starts it with a list of its own should include it)."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return "spawn"
+    multiprocessing.get_context("forkserver").set_forkserver_preload(["__main__", *FORKSERVER_PRELOAD])
+    return "forkserver"
 
 
 class SidePool:
