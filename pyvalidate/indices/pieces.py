@@ -93,15 +93,24 @@ class Pieces:
         return out
 
     def _block_at(self, basis: Basis, idx: np.ndarray, sv: np.ndarray) -> np.ndarray:
-        dist = sv[..., None] - basis.nodes
+        # the basis node by node (nodes x points: each node's row contiguous, 3x cheaper than points x
+        # nodes), its sum in the order of numpy's own sum over the nodes (the same bits)
+        dist = sv.reshape(1, -1) - basis.nodes[:, None]
         with np.errstate(divide="ignore", invalid="ignore"):
-            c = basis.weights / dist                                       # (len(idx), M, nodes)
-        s = c.sum(axis=-1, keepdims=True)
-        if not np.isfinite(s).all():                  # at a node: that node's value
-            c = np.where(np.isfinite(s), c, (dist == 0).astype(float))
-            s = np.where(np.isfinite(s), s, 1.0)
-        # the node data made contiguous (nodes x keys): numpy's stacked product is twice as fast on it
-        return np.matmul(c, np.ascontiguousarray(np.swapaxes(self.R[idx], 1, 2))) / s
+            c = basis.weights[:, None] / dist
+        s = node_sum(c)
+        at = np.nonzero(~np.isfinite(s))[0]
+        if at.size:                                   # at a node (the centre of every whole piece): its value
+            c[:, at] = dist[:, at] == 0
+            s[at] = 1.0
+        # (points x nodes) @ (nodes x keys) per piece on transposed views: BLAS's product of matrices
+        # takes both as they are; one point per piece goes to numpy's vector-matrix product, which has
+        # the same bits only on contiguous operands
+        c = np.moveaxis(c.reshape(basis.nodes.size, *sv.shape), 0, -1)
+        Rt = np.swapaxes(self.R[idx], 1, 2)
+        if sv.shape[-1] == 1:
+            c, Rt = np.ascontiguousarray(c), np.ascontiguousarray(Rt)
+        return np.matmul(c, Rt) / s.reshape(*sv.shape, 1)
 
     def data_at(self, basis: Basis, idx: np.ndarray, sv: np.ndarray) -> dict[str, np.ndarray]:
         """Interpolated node data of pieces ``idx`` at piece coordinates ``sv`` (``len(idx) x M``)."""
@@ -118,6 +127,26 @@ class Pieces:
         parts = [cluster_real(self.data_at(basis, idx[i:i + step], sv[i:i + step]), modes)
                  for i in range(0, idx.size, step)]
         return {k: np.concatenate([x[k] for x in parts]) for k in parts[0]}
+
+
+def node_sum(c: np.ndarray) -> np.ndarray:
+    """The sum over the first axis of ``c`` (``nodes x points``) in the order of numpy's pairwise sum
+    along a contiguous axis of that length (up to 128: eight partial sums, then the rest in turn), so
+    that it has the bits of ``c.T.sum(axis=-1)``."""
+    q = c.shape[0]
+    if q < 8:
+        s = c[0] + c[1]
+        for j in range(2, q):
+            s += c[j]
+        return s
+    r = [c[j] for j in range(8)]
+    tail = q - q % 8
+    for i in range(8, tail, 8):
+        r = [r[j] + c[i + j] for j in range(8)]
+    s = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    for i in range(tail, q):
+        s += c[i]
+    return s
 
 
 def sample_fresh(pieces: Pieces, truth: Truth, basis: Basis, modes: list[str]) -> np.ndarray:
