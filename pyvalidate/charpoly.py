@@ -334,12 +334,12 @@ def _trigonometric(h: np.ndarray, k: np.ndarray) -> np.ndarray:
     return 2.0 * nk * np.cos(np.arccos(cosarg) / 3.0)
 
 
-def slow_modes(a3: np.ndarray, a2: np.ndarray, a1: np.ndarray, a0: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def slow_modes(a3: np.ndarray, a2: np.ndarray, a1: np.ndarray, a0: np.ndarray, splits: bool = True
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
     """The slow cluster's named values from its monic quartic x^4 + a3 x^3 + a2 x^2 + a1 x + a0
     (batched): the real parts of the weave and the capsize and the split indicators ``split:weave``
-    and ``split:capsize`` (squared differences of the pair's roots, < 0 while complex), named by
-    the rule of :func:`pyvalidate.modes._classify_wcbm`.
+    and ``split:capsize`` (squared differences of the pair's roots, < 0 while complex; None unless
+    ``splits``), named by the rule of :func:`pyvalidate.modes._classify_wcbm`.
 
     Real arithmetic throughout: the two real quadratic factors (:func:`quartic_factors`), each with
     the squared difference of its two roots, so no complex roots, sorting or naming pass are needed."""
@@ -356,10 +356,11 @@ def slow_modes(a3: np.ndarray, a2: np.ndarray, a1: np.ndarray, a0: np.ndarray
     # one pair: it is the weave, the other factor's larger root the capsize; two pairs: the weave is
     # the pair of higher frequency (more negative discriminant), the capsize the other
     first = np.where(four, True, np.where(real1 != real2, ~real1, d1 <= d2))
-    wc, wd = np.where(first, c1r, c2r), np.where(first, d1, d2)
     oc, oh, od = np.where(first, c2r, c1r), np.where(first, h2, h1), np.where(first, d2, d1)
-    weave = np.where(four, top, wc)
-    split_w = np.where(four, (top - second) ** 2, wd)
+    weave = np.where(four, top, np.where(first, c1r, c2r))
     capsize = np.where(four, third, np.where(od >= 0, oc + oh, oc))
+    if not splits:
+        return weave, capsize, None, None
+    split_w = np.where(four, (top - second) ** 2, np.where(first, d1, d2))
     split_c = np.where(four, (third - bottom) ** 2, od)
     return weave, capsize, split_w, split_c

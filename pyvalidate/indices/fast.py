@@ -104,9 +104,9 @@ def _bisect_poor_pieces(pieces: Pieces, truth: Truth, basis: Basis, modes: list[
         guess_data = pieces.data_at(basis, c, np.broadcast_to(check, (c.size, 1)))
         true_data, amb = truth.values(pieces.d[c], pieces.speed(c, check[0])[:, None], modes, guess_data)
         np.logical_or.at(ambiguous, pieces.d[c], amb[:, 0])
-        true_r, estimate = cluster_real(true_data, modes), cluster_real(guess_data, modes)
+        true_r, estimate = cluster_real(true_data, modes, False), cluster_real(guess_data, modes, False)
         bad = np.zeros(c.size, dtype=bool)
-        at_nodes = cluster_real(pieces.data(c), modes)                  # the interpolants at their nodes
+        at_nodes = cluster_real(pieces.data(c), modes, False)           # the interpolants at their nodes
         for x in modes:
             true, guess = true_r[x][:, 0], estimate[x][:, 0]
             relevant = (np.minimum(true, guess) <= s.atol) | (at_nodes[x] <= s.atol).any(axis=-1)
@@ -137,9 +137,10 @@ class _Brackets:
     f_hi: np.ndarray
     s_event: np.ndarray | None = None
 
-    def real_at(self, idx: np.ndarray, sv: np.ndarray) -> dict[str, np.ndarray]:
-        """Interpolated real parts of pieces ``idx`` at piece coordinates ``sv``."""
-        return self.pieces.real_at(self.basis, idx, sv, self.modes)
+    def real_at(self, idx: np.ndarray, sv: np.ndarray, splits: bool = True) -> dict[str, np.ndarray]:
+        """Interpolated real parts (and, if ``splits``, split indicators) of pieces ``idx`` at piece
+        coordinates ``sv``."""
+        return self.pieces.real_at(self.basis, idx, sv, self.modes, splits)
 
     def value(self, idx: np.ndarray, sv: np.ndarray) -> np.ndarray:
         """Each bracket's own function, for brackets ``idx`` at piece coordinates ``sv``."""
@@ -207,8 +208,8 @@ def _exchanges(br: _Brackets, n: int, modes: list[str]) -> np.ndarray:
     exchange = np.zeros(n, dtype=bool)
     if br.piece.size:
         assert br.s_event is not None
-        lo_r = br.real_at(br.piece, np.maximum(br.s_event - JUMP_STEP, 0.0)[:, None])
-        hi_r = br.real_at(br.piece, np.minimum(br.s_event + JUMP_STEP, 1.0)[:, None])
+        lo_r = br.real_at(br.piece, np.maximum(br.s_event - JUMP_STEP, 0.0)[:, None], splits=False)
+        hi_r = br.real_at(br.piece, np.minimum(br.s_event + JUMP_STEP, 1.0)[:, None], splits=False)
         jump = np.logical_or.reduce([np.abs(hi_r[x] - lo_r[x])[:, 0] > JUMP for x in modes])
         exchange[br.pieces.d[br.piece[jump]]] = True
     return exchange
@@ -251,13 +252,13 @@ def _integrate(br: _Brackets, v_event: np.ndarray, n: int, modes: list[str], s: 
     def integrand(idx: np.ndarray, u: np.ndarray) -> dict[str, np.ndarray]:
         pc = owner[idx]
         dv = map_slope(p.a[pc, None], p.b[pc, None], p.sm[pc, None], u)
-        R = br.real_at(pc, u)
+        R = br.real_at(pc, u, splits=False)
         if not centre and idx.size == owner.size:    # the first pass, every sub-interval: keep the centres
             centre.update({x: R[x][:, CENTRE] for x in modes})
         return integrands(R, dv, modes)
 
     totals = integrate(integrand, p.d[owner], lo_s, hi_s, n, s.quad_atol, s.quad_rtol)
     if not centre:
-        mid = br.real_at(owner, (0.5 * (lo_s + hi_s))[:, None])
+        mid = br.real_at(owner, (0.5 * (lo_s + hi_s))[:, None], splits=False)
         centre.update({x: mid[x][:, 0] for x in modes})
     return sums(totals, centre, bv[lo + 1] - bv[lo], p.d[owner], n, modes)

@@ -76,27 +76,30 @@ def node_data(sw: ModalSweep, modes: list[str]) -> dict[str, np.ndarray]:
     return out
 
 
-def cluster_real(data: dict[str, np.ndarray], modes: list[str]) -> dict[str, np.ndarray]:
+def cluster_real(data: dict[str, np.ndarray], modes: list[str], splits: bool = True) -> dict[str, np.ndarray]:
     """Real part of each mode's least stable root from interpolated coefficients, named by the same
-    rule as on true eigenvalues, and smooth split indicators ``split:MODE`` (the squared difference of
-    a pair's roots: > 0 real, < 0 complex)."""
+    rule as on true eigenvalues, and (if ``splits``) smooth split indicators ``split:MODE`` (the
+    squared difference of a pair's roots: > 0 real, < 0 complex)."""
     first = next(iter(data.values()), None)
     if first is not None and first.ndim and first.size > BLOCK:      # in blocks of rows
         step = max(1, BLOCK * first.shape[0] // first.size)
-        parts = [_cluster_real({k: x[j:j + step] for k, x in data.items()}, modes)
+        parts = [_cluster_real({k: x[j:j + step] for k, x in data.items()}, modes, splits)
                  for j in range(0, first.shape[0], step)]
         return {k: np.concatenate([x[k] for x in parts]) for k in parts[0]}
-    return _cluster_real(data, modes)
+    return _cluster_real(data, modes, splits)
 
 
-def _cluster_real(data: dict[str, np.ndarray], modes: list[str]) -> dict[str, np.ndarray]:
+def _cluster_real(data: dict[str, np.ndarray], modes: list[str], splits: bool) -> dict[str, np.ndarray]:
     out: dict[str, np.ndarray] = {}
     if "slow:1" in data:
-        out["weave"], out["capsize"], out["split:weave"], out["split:capsize"] = slow_modes(
-            data["slow:1"], data["slow:2"], data["slow:3"], data["slow:4"])
+        out["weave"], out["capsize"], split_w, split_c = slow_modes(
+            data["slow:1"], data["slow:2"], data["slow:3"], data["slow:4"], splits)
+        if split_w is not None and split_c is not None:
+            out["split:weave"], out["split:capsize"] = split_w, split_c
     if "wobble:1" in data:
         c1, c2 = data["wobble:1"], data["wobble:2"]
         disc = 0.25 * c1**2 - c2
         out["wobble"] = -0.5 * c1 + np.sqrt(np.maximum(disc, 0.0))
-        out["split:wobble"] = 4 * disc
+        if splits:
+            out["split:wobble"] = 4 * disc
     return {k: v for k, v in out.items() if k.split(":")[-1] in modes or k in modes}

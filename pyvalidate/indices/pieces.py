@@ -117,16 +117,20 @@ class Pieces:
         out = self._stacked_at(basis, idx, sv)
         return {k: out[..., j] for j, k in enumerate(self.keys)}
 
-    def real_at(self, basis: Basis, idx: np.ndarray, sv: np.ndarray, modes: list[str]
+    def real_at(self, basis: Basis, idx: np.ndarray, sv: np.ndarray, modes: list[str], splits: bool = True
                 ) -> dict[str, np.ndarray]:
-        """Interpolated real parts of pieces ``idx`` at piece coordinates ``sv`` (``len(idx) x M``), in
+        """Interpolated real parts of pieces ``idx`` at piece coordinates ``sv`` (``len(idx) x M``) and, if
+        ``splits``, the split indicators (:func:`~pyvalidate.indices.interpolation.cluster_real`), in
         blocks of about :data:`BLOCK` points."""
         step = max(1, BLOCK // max(1, sv[0].size))
         if idx.size <= step:
-            return cluster_real(self.data_at(basis, idx, sv), modes)
-        parts = [cluster_real(self.data_at(basis, idx[i:i + step], sv[i:i + step]), modes)
-                 for i in range(0, idx.size, step)]
-        return {k: np.concatenate([x[k] for x in parts]) for k in parts[0]}
+            return cluster_real(self.data_at(basis, idx, sv), modes, splits)
+        out: dict[str, np.ndarray] = {}
+        for i in range(0, idx.size, step):
+            part = cluster_real(self.data_at(basis, idx[i:i + step], sv[i:i + step]), modes, splits)
+            for k, x in part.items():
+                out.setdefault(k, np.empty((idx.size, *x.shape[1:])))[i:i + step] = x
+        return out
 
 
 def node_sum(c: np.ndarray) -> np.ndarray:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,10 +49,11 @@ def integrands(R: dict[str, np.ndarray], dv: np.ndarray, modes: list[str]) -> di
     """What the areas integrate over a segment (one sign per mode, read at its centre node): ``|Re|``
     of each mode where it is stable, and where all of a group are stable the least damped ``|Re|``.
     ``R[mode]`` are real parts at the quadrature points, ``dv`` the speed's derivative there."""
-    out = {f"area:{x}": np.where(R[x] <= 0, -R[x], 0.0) * dv for x in modes}
+    neg = {x: -R[x] for x in modes}
+    out = {f"area:{x}": np.where(R[x] <= 0, neg[x], 0.0) * dv for x in modes}
     for g in groups(modes):
         stable = np.logical_and.reduce([R[x][:, CENTRE] <= 0 for x in g])
-        least = np.min(np.stack([-R[x] for x in g]), axis=0)
+        least = functools.reduce(np.minimum, [neg[x] for x in g])      # no stacked copy
         out["ssa:" + ",".join(g)] = np.where(stable[:, None], least * dv, 0.0)
     return out
 
