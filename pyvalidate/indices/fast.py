@@ -24,8 +24,8 @@ import numpy as np
 
 from ..models import Model
 from ..parameters import ParameterSet
-from ..quadrature import CENTRE, integrate
-from .interpolation import cluster_real, map_slope, map_to_speed
+from ..quadrature import CENTRE, Integrands, integrate
+from .interpolation import BLOCK, cluster_real, map_slope, map_to_speed
 from .pieces import Basis, Pieces, sample_fresh
 from .roots import illinois, polish
 from .segments import JUMP, Scan, Sums, integrands, sums
@@ -248,17 +248,37 @@ def _integrate(br: _Brackets, v_event: np.ndarray, n: int, modes: list[str], s: 
     owner, lo_s, hi_s, lo = owner[keep], lo_s[keep], hi_s[keep], lo[keep]
 
     centre: dict[str, np.ndarray] = {}
-
-    def integrand(idx: np.ndarray, u: np.ndarray) -> dict[str, np.ndarray]:
-        pc = owner[idx]
-        dv = map_slope(p.a[pc, None], p.b[pc, None], p.sm[pc, None], u)
-        R = br.real_at(pc, u, splits=False)
-        if not centre and idx.size == owner.size:    # the first pass, every sub-interval: keep the centres
-            centre.update({x: R[x][:, CENTRE] for x in modes})
-        return integrands(R, dv, modes)
-
+    integrand = _integrands_in_blocks(br, owner, modes, centre)
     totals = integrate(integrand, p.d[owner], lo_s, hi_s, n, s.quad_atol, s.quad_rtol)
     if not centre:
         mid = br.real_at(owner, (0.5 * (lo_s + hi_s))[:, None], splits=False)
         centre.update({x: mid[x][:, 0] for x in modes})
     return sums(totals, centre, bv[lo + 1] - bv[lo], p.d[owner], n, modes)
+
+
+def _integrands_in_blocks(br: _Brackets, owner: np.ndarray, modes: list[str], centre: dict[str, np.ndarray]
+                          ) -> Integrands:
+    """The integrands of the areas on the sub-intervals whose pieces are ``owner``, for
+    :func:`pyvalidate.quadrature.integrate`: the real parts and the integrands in blocks of about
+    :data:`BLOCK` points (their temporaries stay in the cache), filled into whole arrays. On the first
+    pass (every sub-interval) each mode's real part at the centres is kept in ``centre``."""
+    p = br.pieces
+
+    def integrand(idx: np.ndarray, u: np.ndarray) -> dict[str, np.ndarray]:
+        first = not centre and idx.size == owner.size  # the first pass, every sub-interval: keep the centres
+        if first:
+            centre.update({x: np.empty(idx.size) for x in modes})
+        out: dict[str, np.ndarray] = {}
+        step = max(1, BLOCK // max(1, u.shape[1]))
+        for i in range(0, idx.size, step):
+            pc, ub = owner[idx[i:i + step]], u[i:i + step]
+            dv = map_slope(p.a[pc, None], p.b[pc, None], p.sm[pc, None], ub)
+            R = br.real_at(pc, ub, splits=False)
+            if first:
+                for x in modes:
+                    centre[x][i:i + step] = R[x][:, CENTRE]
+            for k, f in integrands(R, dv, modes).items():
+                out.setdefault(k, np.empty(u.shape))[i:i + step] = f
+        return out
+
+    return integrand
