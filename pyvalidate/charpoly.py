@@ -288,15 +288,14 @@ def quartic_factors(a3: np.ndarray, a2: np.ndarray, a1: np.ndarray, a0: np.ndarr
     h = 0.5 * qq
     k = pp / 3.0
     disc = h * h + k * k * k
-    one = disc > 0                                # one real root (Cardano), else three (trigonometric)
-    m = np.empty(h.shape)
-    if one.all():
-        m[...] = _cardano(h, k, disc)
-    elif not one.any():
-        m[...] = _trigonometric(h, k)
-    else:
-        three = ~one
-        m[one], m[three] = _cardano(h[one], k[one], disc[one]), _trigonometric(h[three], k[three])
+    three = ~(disc > 0)                           # three real roots (trigonometric), else one (Cardano)
+    if three.all():
+        m = _trigonometric(h, k)
+    else:           # Cardano everywhere (NaN where three), then the few three: cheaper than gathering the one
+        with np.errstate(invalid="ignore"):
+            m = _cardano(h, k, disc)
+        if three.any():
+            m[three] = _trigonometric(h[three], k[three])
     m -= a
     f = ((m + p) * m + c2) * m + c3              # one Newton step on the resolvent
     df = (3.0 * m + 2.0 * p) * m + c2
