@@ -86,8 +86,10 @@ class Pieces:
         """Interpolated node data of pieces ``idx`` at piece coordinates ``sv`` (``len(idx) x M``):
         ``len(idx) x M x keys``, by the barycentric formula (one batched product for all keys), in
         blocks of about :data:`BLOCK` points (the temporaries stay in cache)."""
-        out = np.empty((*sv.shape, len(self.keys)))
         step = max(1, BLOCK // max(1, sv[0].size))
+        if idx.size <= step:
+            return self._block_at(basis, idx, sv)
+        out = np.empty((*sv.shape, len(self.keys)))
         for i in range(0, idx.size, step):
             out[i:i + step] = self._block_at(basis, idx[i:i + step], sv[i:i + step])
         return out
