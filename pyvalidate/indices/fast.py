@@ -61,6 +61,7 @@ def scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Index
     pieces, at_zero, ambiguous = _panels(truth, basis, n, modes, s)
     if not (truth.exact and s.order >= 5):  # the WCBM's exact data: the interpolants are the polynomials
         pieces = _bisect_poor_pieces(pieces, truth, basis, modes, s, ambiguous)
+    pieces.freeze()                 # the node data are final: node-major for one point per piece
     brackets = _bracket_events(pieces, basis, modes, s.fine)
     events, v_event = _locate_events(brackets, truth, n, s.xtol)
     exchange = _exchanges(brackets, n, modes)
@@ -179,7 +180,6 @@ def _locate_events(br: _Brackets, truth: Truth, n: int, xtol: float
     """Each bracket refined on its interpolant (no eigenvalues) by the guarded Illinois iteration,
     sets ``br.s_event``; zero crossings then polished on true values to ``xtol``. The events of each
     kind per design, and every bracket's event speed."""
-    events: dict[str, list[list[float]]] = {name: [[] for _ in range(n)] for name, _ in br.kinds}
     s_event = illinois(br.value, br.grid[br.cell], br.grid[br.cell + 1], br.f_lo, br.f_hi, INTERPOLANT_XTOL,
                        sections=SECTIONS)
     br.s_event = s_event
@@ -193,14 +193,20 @@ def _locate_events(br: _Brackets, truth: Truth, n: int, xtol: float
         slope = (br.value(sel, s_event[sel] + d) - br.value(sel, s_event[sel] - d)) / (
             2 * d * map_slope(A[sel], B[sel], SM[sel], s_event[sel]))
         seed = {k: x[:, 0] for k, x in p.data_at(br.basis, br.piece[sel], s_event[sel, None]).items()}
-        mode = np.array([br.kinds[j][0][5:] for j in br.kind[sel]])
+        mode = np.array([name[5:] if j in zero else "" for j, (name, _) in enumerate(br.kinds)])[br.kind[sel]]
         v_event[sel] = polish(truth, p.d[br.piece[sel]], v_event[sel], slope, mode, A[sel], B[sel], xtol,
                               seed)
-    for j, (name, _) in enumerate(br.kinds):
-        sel = np.nonzero(br.kind == j)[0]
-        for i, v in zip(p.d[br.piece[sel]], v_event[sel], strict=True):
-            events[name][i].append(float(v))
-    return events, v_event
+    return _by_kind_and_design(br, v_event, n), v_event
+
+
+def _by_kind_and_design(br: _Brackets, v_event: np.ndarray, n: int) -> dict[str, list[list[float]]]:
+    """The event speeds ``v_event`` of the brackets as lists per kind and design, each in the brackets'
+    order (one pass over Python lists, not over numpy scalars)."""
+    events: dict[str, list[list[float]]] = {name: [[] for _ in range(n)] for name, _ in br.kinds}
+    lists = list(events.values())
+    for j, i, v in zip(br.kind.tolist(), br.pieces.d[br.piece].tolist(), v_event.tolist(), strict=True):
+        lists[j][i].append(v)
+    return events
 
 
 def _exchanges(br: _Brackets, n: int, modes: list[str]) -> np.ndarray:

@@ -3,7 +3,7 @@ their node data, and the sampling of fresh pieces on true values."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -42,7 +42,9 @@ class Basis:
 class Pieces:
     """Speed pieces of all designs, sorted by (design, start): ``d`` owner, ``[a, b]`` speeds, ``sm``
     smoothstep node mapping (pieces that end at a cut), and the node data ``R`` (``pieces x keys x
-    nodes``; ``keys`` name the interpolated coefficients, ``pyvalidate.indices.interpolation``)."""
+    nodes``; ``keys`` name the interpolated coefficients, ``pyvalidate.indices.interpolation``).
+    Once the node data are final, :meth:`freeze` keeps a node-major copy for the interpolation at one
+    point per piece."""
 
     d: np.ndarray
     a: np.ndarray
@@ -52,6 +54,13 @@ class Pieces:
     fresh: np.ndarray
     keys: tuple[str, ...]
     R: np.ndarray
+    _node_major: np.ndarray | None = field(default=None, init=False, repr=False)
+
+    def freeze(self) -> None:
+        """Keep ``R`` node-major (``pieces x nodes x keys``, contiguous) for :meth:`_block_at` at one
+        point per piece, which then gathers its operand from it instead of gathering and transposing
+        ``R`` at every call; ``R`` must not change after this."""
+        self._node_major = np.ascontiguousarray(np.swapaxes(self.R, 1, 2))
 
     def cut(self, rec: np.ndarray, at: np.ndarray, basis: Basis) -> Pieces:
         """Replace pieces ``rec`` (unique) by two, cut at speeds ``at``; the halves are to be sampled, and
@@ -107,11 +116,14 @@ class Pieces:
             s[at] = 1.0
         # (points x nodes) @ (nodes x keys) per piece on transposed views: BLAS's product of matrices
         # takes both as they are; one point per piece goes to numpy's vector-matrix product, which has
-        # the same bits only on contiguous operands
+        # the same bits only on contiguous operands (gathered from the node-major copy if frozen)
         c = np.moveaxis(c.reshape(basis.nodes.size, *sv.shape), 0, -1)
-        Rt = np.swapaxes(self.R[idx], 1, 2)
-        if sv.shape[-1] == 1:
-            c, Rt = np.ascontiguousarray(c), np.ascontiguousarray(Rt)
+        if sv.shape[-1] != 1:
+            Rt = np.swapaxes(self.R[idx], 1, 2)
+        elif self._node_major is not None:
+            c, Rt = np.ascontiguousarray(c), self._node_major[idx]
+        else:
+            c, Rt = np.ascontiguousarray(c), np.ascontiguousarray(np.swapaxes(self.R[idx], 1, 2))
         return np.matmul(c, Rt) / s.reshape(*sv.shape, 1)
 
     def data_at(self, basis: Basis, idx: np.ndarray, sv: np.ndarray) -> dict[str, np.ndarray]:
