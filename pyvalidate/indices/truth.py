@@ -12,7 +12,7 @@ from ..models import Model
 from ..modes import FAST_PAIR, ModalSweep, name_matrices, sweep
 from ..parameters import ParameterSet
 from .factored import FAST_DISC, SpeedPolynomial, clusters, follow, lag_seed
-from .interpolation import cluster_real, node_data
+from .interpolation import BLOCK, cluster_real, node_data
 
 #: Largest relative difference (to 1 + |value|) between the factored data and the named eigenvalues'
 #: at the speeds where both are computed; above it the design is evaluated by eigenvalues (the
@@ -251,6 +251,12 @@ def _sextic_data(z: np.ndarray, quart: np.ndarray) -> dict[str, np.ndarray]:
 def _sextic_named(z: np.ndarray, data: dict[str, np.ndarray]) -> np.ndarray:
     """True where the naming of :func:`pyvalidate.modes._classify_rich` gives these clusters: the pair
     ``z`` is fast (|Im| > FAST_PAIR) and the slow quartic's four roots are slow (each of its two real
-    quadratic factors has a squared root difference above -4 FAST_PAIR^2)."""
-    _, d1, _, d2 = quartic_factors(*(data[f"slow:{i}"] for i in range(1, 5)))
-    return (np.abs(z.imag) > FAST_PAIR) & (d1 > FAST_DISC) & (d2 > FAST_DISC)
+    quadratic factors has a squared root difference above -4 FAST_PAIR^2). In blocks of rows of about
+    :data:`~pyvalidate.indices.interpolation.BLOCK` points (the temporaries stay in the cache)."""
+    a = [data[f"slow:{i}"] for i in range(1, 5)]
+    slow = np.empty(z.shape, dtype=bool)
+    step = max(1, BLOCK // max(1, z[0].size))
+    for i in range(0, len(z), step):
+        _, d1, _, d2 = quartic_factors(*(x[i:i + step] for x in a))
+        slow[i:i + step] = (d1 > FAST_DISC) & (d2 > FAST_DISC)
+    return (np.abs(z.imag) > FAST_PAIR) & slow
