@@ -13,6 +13,7 @@ so that the Modelica models and the engine use the same names.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from collections.abc import Iterator, Mapping
@@ -214,13 +215,15 @@ class ParameterSet:
         return int(np.prod(shape)) if shape else 1
 
     def take(self, index: Any) -> ParameterSet:
-        """The designs selected by ``index`` from a batch (a single design if an int)."""
+        """The designs selected by ``index`` from a batch (a single design if an int). Not checked
+        again: every check holds design by design, so the designs of a valid set are valid (the
+        checks cost about 1.5 us per design of a take in the fast scan)."""
         shape = self.batch_shape
-        out = {}
+        out = copy.copy(self)
         for name, value in self.as_dict().items():
             arr = np.broadcast_to(np.asarray(value, dtype=float), shape)[index]
-            out[name] = float(arr) if np.ndim(arr) == 0 else np.array(arr)
-        return dataclasses.replace(self, **out)
+            object.__setattr__(out, name, float(arr) if np.ndim(arr) == 0 else np.array(arr))
+        return out
 
     # -- validation -------------------------------------------------------------------
     def _problems(self) -> Iterator[str]:
