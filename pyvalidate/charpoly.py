@@ -36,7 +36,10 @@ def quadratic_matrix_det(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndar
         for i in range(1, k):
             prod = _polymul(prod, entry[i][perm[i]])
         for d, x in enumerate(prod):
-            out[d] = out[d] - x if inversions % 2 else out[d] + x
+            if inversions % 2:
+                out[d] -= x
+            else:
+                out[d] += x
     return np.stack(out[::-1], -1)
 
 
