@@ -154,7 +154,7 @@ class Truth:
         assert self.m.characteristic is not None
         self._speed = SpeedPolynomial.sample(self.m.characteristic, self.flat, self.m.n_states,
                                              float(V[0]), float(V[-1]))
-        c = np.moveaxis(self._speed.at(None, V), 0, -1)        # (n, S, 7)
+        C = self._speed.at(None, V)                              # (7, n, S)
         z = np.empty((n, V.size), dtype=complex)
         quart = np.empty((n, V.size, 5))
         ok = ~sw0.ambiguous[:, 0]
@@ -163,7 +163,8 @@ class Truth:
         for j in range(V.size):
             guess = z_prev if j < 2 else z[:, j - 1] + (z[:, j - 1] - z[:, j - 2]) * (
                 (V[j] - V[j - 1]) / (V[j - 1] - V[j - 2]))
-            z[:, j], quart[:, j], conv = factor_pair(c[:, j], guess)
+            c = np.ascontiguousarray(C[:, :, j]).T               # (n, 7), each coefficient contiguous
+            z[:, j], quart[:, j], conv = factor_pair(c, guess)
             ok &= conv
             z_prev = z[:, j]
         data = _sextic_data(z, quart)
