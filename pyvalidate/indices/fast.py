@@ -106,12 +106,17 @@ def _bisect_poor_pieces(pieces: Pieces, truth: Truth, basis: Basis, modes: list[
         true_data, amb = truth.values(pieces.d[c], pieces.speed(c, check[0])[:, None], modes, guess_data)
         np.logical_or.at(ambiguous, pieces.d[c], amb[:, 0])
         true_r, estimate = cluster_real(true_data, modes, False), cluster_real(guess_data, modes, False)
+        off = {x: np.abs(estimate[x][:, 0] - true_r[x][:, 0]) > s.atol for x in modes}
+        near = {x: np.minimum(true_r[x][:, 0], estimate[x][:, 0]) <= s.atol for x in modes}
+        # a real part off by more than atol is relevant if either value or the interpolant at a node is
+        # at most atol: the nodes are read only where neither value decides it
+        ask = np.nonzero(np.logical_or.reduce([off[x] & ~near[x] for x in modes]))[0]
+        at_nodes = cluster_real(pieces.data(c[ask]), modes, False)      # the interpolants at their nodes
         bad = np.zeros(c.size, dtype=bool)
-        at_nodes = cluster_real(pieces.data(c), modes, False)           # the interpolants at their nodes
         for x in modes:
-            true, guess = true_r[x][:, 0], estimate[x][:, 0]
-            relevant = (np.minimum(true, guess) <= s.atol) | (at_nodes[x] <= s.atol).any(axis=-1)
-            bad |= relevant & (np.abs(guess - true) > s.atol)
+            relevant = near[x].copy()
+            relevant[ask] |= (at_nodes[x] <= s.atol).any(axis=-1)
+            bad |= relevant & off[x]
         if not bad.any():
             break
         c = c[bad]
