@@ -235,7 +235,7 @@ class Truth:
         data, _ = self.values(di, v[:, None], modes, None if seed is None else
                               {k: x[:, None] for k, x in seed.items()},
                               by_eigenvalues=(mode == "wobble") if self.sextic else None)
-        real = cluster_real(data, names)
+        real = cluster_real(data, names, False)           # the real parts only (no split indicators)
         out = np.zeros(v.shape)
         for x in names:
             out = np.where(mode == x, real[x][:, 0], out)
