@@ -65,6 +65,7 @@ def scan_panels(m: Model, flat: ParameterSet, n: int, modes: list[str], s: Index
     brackets = _bracket_events(pieces, basis, modes, s.fine)
     events, v_event = _locate_events(brackets, truth, n, s.xtol)
     exchange = _exchanges(brackets, n, modes)
+    pieces.thaw()                   # the areas interpolate at many points per piece: the copy's memory freed
     found = _integrate(brackets, v_event, n, modes, s)
     return Scan(at_zero, events, *found, ambiguous, exchange)
 

@@ -62,6 +62,10 @@ class Pieces:
         ``R`` at every call; ``R`` must not change after this."""
         self._node_major = np.ascontiguousarray(np.swapaxes(self.R, 1, 2))
 
+    def thaw(self) -> None:
+        """Drop the node-major copy of :meth:`freeze` (its memory)."""
+        self._node_major = None
+
     def cut(self, rec: np.ndarray, at: np.ndarray, basis: Basis) -> Pieces:
         """Replace pieces ``rec`` (unique) by two, cut at speeds ``at``; the halves are to be sampled, and
         hold the parent's interpolant at their nodes meanwhile (the seeds of their true values)."""
