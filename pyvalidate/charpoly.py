@@ -94,6 +94,7 @@ def hessenberg_charpoly(A: np.ndarray, overwrite: bool = False) -> np.ndarray:
     n, batch = A.shape[0], A.shape[2:]
     H = (A if overwrite and A.flags.c_contiguous and A.dtype == float else np.array(A, dtype=float, order="C")
          ).reshape(n, n, -1)
+    tmp = np.empty((n, H.shape[2]))
     for k in range(n - 2):
         x = H[k + 1:, k]
         alpha = -np.copysign(np.sqrt((x * x).sum(axis=0)), x[0])
@@ -101,9 +102,16 @@ def hessenberg_charpoly(A: np.ndarray, overwrite: bool = False) -> np.ndarray:
         u[0] -= alpha
         uu = (u * u).sum(axis=0)
         bu = u * np.where(uu > 0, 2.0 / np.where(uu > 0, uu, 1.0), 0.0)
-        # the reflection from the left; columns left of k are never read again (below the subdiagonal)
-        H[k + 1:, k:] -= bu[:, None] * np.einsum("ib,ijb->jb", u, H[k + 1:, k:])[None]
-        H[:, k + 1:] -= np.einsum("ijb,jb->ib", H[:, k + 1:], u)[:, None] * bu[None]
+        # the reflection from the left, a row at a time (the temporaries stay small); of column k only
+        # the subdiagonal entry is read again (the rest is below the subdiagonal), so only it is updated
+        E = np.einsum("ib,ijb->jb", u, H[k + 1:, k:])
+        t = tmp[:n - k]
+        H[k + 1, k:] -= np.multiply(bu[0], E, out=t)
+        for i in range(1, n - k - 1):
+            H[k + 1 + i, k + 1:] -= np.multiply(bu[i], E[1:], out=t[1:])
+        F = np.einsum("ijb,jb->ib", H[:, k + 1:], u)          # and from the right, a column at a time
+        for j in range(n - k - 1):
+            H[:, k + 1 + j] -= np.multiply(F, bu[j], out=tmp)
     P = [np.ones((1, H.shape[2]))]                   # det(x I - H[:k, :k]), k = 0 .. n
     for k in range(n):
         new = np.zeros((k + 2, H.shape[2]))
@@ -243,7 +251,10 @@ def factor(c: np.ndarray, q: np.ndarray, maxiter: int = 8, rtol: float = 1e-9
         d = _newton_step(cc, qq)
         qq = qq + d
         stop = np.max(np.abs(d), axis=0) < rtol * np.max(np.abs(qq), axis=0)
-        q2[:, idx], done[idx] = qq, stop
+        if whole:                               # no scatter while every problem is still running
+            q2, done = qq, stop
+        else:
+            q2[:, idx], done[idx] = qq, stop
         idx = idx[~stop]
         if idx.size == 0:
             break
@@ -258,8 +269,11 @@ def _newton_step(c: np.ndarray, q: np.ndarray) -> np.ndarray:
     D, R = divide(c, q)
     P = divide(D, q)[1] if D.shape[0] > m else np.concatenate([np.zeros((m - D.shape[0], *D.shape[1:])), D])
     cols = [P]                                  # x^j D mod Q, j = 0 .. m - 1
-    for _ in range(1, m):
-        P = np.concatenate([P[1:], np.zeros((1, *P.shape[1:]))]) - P[0] * q
+    for _ in range(1, m):                       # x P mod Q: P shifted up (a zero last) minus P[0] q
+        t = np.multiply(P[0], q, out=np.empty(q.shape))
+        np.subtract(P[1:], t[:-1], out=t[:-1])
+        np.subtract(0.0, t[-1], out=t[-1])
+        P = t
         cols.append(P)
     M = [[cols[m - 1 - j][i] for j in range(m)] for i in range(m)]
     return np.stack(_solve(M, [R[i] for i in range(m)]))

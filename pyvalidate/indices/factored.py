@@ -86,14 +86,18 @@ class SpeedPolynomial:
             return None
         speeds = fit_speeds(v_lo, v_hi, degree + 1)
         d = balance(np.abs(P0) + v_hi * np.abs(P1) + v_hi**2 * np.abs(P2))    # one scaling per design
-        scale = d[:, None, :] / d[:, :, None]
-        P = [np.moveaxis(X * scale, 0, -1)[..., None] for X in (P0, P1, P2)]    # (n, n, designs, 1)
-        coef = np.empty((P0.shape[-1] + 1, P0.shape[0], speeds.size))
-        step = max(1, HESSENBERG_BLOCK // speeds.size)
-        for i in range(0, P0.shape[0], step):             # in blocks of designs: the arrays stay smaller
-            Pi = [X[:, :, i:i + step] for X in P]
-            A = Pi[0] + Pi[1] * speeds + (Pi[2] * speeds**2 if P2.any() else 0.0)   # (n, n, designs, speeds)
-            coef[:, i:i + step] = hessenberg_charpoly(A, overwrite=True)
+        P = _scaled(poly, d)
+        (n, _, designs), s = P[0].shape, speeds.size
+        coef = np.empty((n + 1, designs, s))
+        step = max(1, HESSENBERG_BLOCK // s)
+        buf = np.empty(n * n * min(step, designs) * s)
+        for i in range(0, designs, step):                 # in blocks of designs: the arrays stay smaller
+            k = min(step, designs - i)
+            A = buf[:n * n * k * s].reshape(n, n, k, s)   # C-contiguous, reused: (n, n, designs, speeds)
+            np.multiply(P[1][:, :, i:i + k, None], speeds, out=A)
+            A += P[0][:, :, i:i + k, None]                # P0 + v P1 (the sum in either order is the same)
+            A += P[2][:, :, i:i + k, None] * speeds**2 if len(P) > 2 else 0.0
+            coef[:, i:i + k] = hessenberg_charpoly(A, overwrite=True)
         return cls(speeds, bary_weights(speeds), coef, d)
 
     def direct(self, poly: tuple[np.ndarray, np.ndarray, np.ndarray], v: float) -> np.ndarray:
@@ -101,8 +105,9 @@ class SpeedPolynomial:
         :meth:`fit`, the same balancing), not interpolated: ``(n + 1, designs)``."""
         assert self.scaling is not None
         d = self.scaling
-        A = (poly[0] + v * poly[1] + v**2 * poly[2]) * (d[:, None, :] / d[:, :, None])
-        return hessenberg_charpoly(np.moveaxis(A, 0, -1).copy(), overwrite=True)
+        A = (poly[0] + v * poly[1] + v**2 * poly[2]).transpose(1, 2, 0)
+        A = np.multiply(A, (d[:, None, :] / d[:, :, None]).transpose(1, 2, 0), out=np.empty(A.shape))
+        return hessenberg_charpoly(A, overwrite=True)
 
     @classmethod
     def sample(cls, characteristic: Callable[[ParameterSet, np.ndarray], np.ndarray], params: ParameterSet,
@@ -122,6 +127,17 @@ class SpeedPolynomial:
         if v.ndim == 1:                                 # one matrix product (BLAS): 4x the einsum's speed
             return (coef.reshape(-1, coef.shape[-1]) @ L.T).reshape(*coef.shape[:2], L.shape[0])
         return np.einsum("cdj,dsj->cds", coef, L)
+
+
+def _scaled(poly: tuple[np.ndarray, np.ndarray, np.ndarray], d: np.ndarray) -> list[np.ndarray]:
+    """``D^-1 P D`` of each nonzero term of the speed polynomial (``P2`` is left out where it is zero),
+    transposed to ``(n, n, designs)`` and C-contiguous: the designs' axis is each entry's batch."""
+    n, designs = d.shape[1], d.shape[0]
+    scale = (d[:, None, :] / d[:, :, None]).transpose(1, 2, 0)
+    out = []
+    for X in poly if poly[2].any() else poly[:2]:
+        out.append(np.multiply(X.transpose(1, 2, 0), scale, out=np.empty((n, n, designs))))
+    return out
 
 
 def clusters(c: np.ndarray, seed: Factors, rho: np.ndarray) -> tuple[Factors, np.ndarray]:
@@ -173,7 +189,7 @@ def follow(c: np.ndarray, V: np.ndarray, start: Factors, rho: np.ndarray) -> tup
         elif j == 1:     # the lags near their rate
             seed = (out[0][0], out[1][0], np.stack([-2.0 * rho[1], rho[1] * rho[1]]))
         else:
-            seed = tuple(_extrapolate(x, V, j) for x in out)
+            seed = _extrapolate(out, V, j)
         got, ok_j = clusters(c[j], seed, rho[j])
         for x, g in zip(out, got, strict=True):
             x[j] = g
@@ -181,12 +197,13 @@ def follow(c: np.ndarray, V: np.ndarray, start: Factors, rho: np.ndarray) -> tup
     return tuple(np.moveaxis(x, 0, -1) for x in out), ok
 
 
-def _extrapolate(x: np.ndarray, V: np.ndarray, j: int) -> np.ndarray:
-    """The value at ``V[j]`` of the polynomial through ``x[i]`` at the (up to three) previous nodes."""
+def _extrapolate(out: Factors, V: np.ndarray, j: int) -> Factors:
+    """For each ``x`` of ``out``, the value at ``V[j]`` of the polynomial through ``x[i]`` at the (up to
+    three) previous nodes."""
     k = min(j, 3)
     nodes = V[j - k:j]
     L = lagrange(nodes, bary_weights(nodes), np.array([V[j]]))[0]
-    return sum(w * x[j - k + i] for i, w in enumerate(L))
+    return tuple(sum(w * x[j - k + i] for i, w in enumerate(L)) for x in out)     # type: ignore[return-value]
 
 
 def lag_seed(v: np.ndarray, inv_sigma: np.ndarray) -> np.ndarray:
