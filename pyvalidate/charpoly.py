@@ -53,18 +53,50 @@ def _polymul(a: list[np.ndarray], b: list[np.ndarray]) -> list[np.ndarray]:
 def balance(M: np.ndarray, sweeps: int = 5) -> np.ndarray:
     """Diagonal scalings ``d`` (``batch + (n,)``) that balance the non-negative matrices ``M``
     (``batch + (n, n)``): in ``D^-1 M D`` every row's off-diagonal sum is close to its column's
-    (Osborne's iteration, as LAPACK's ``gebal`` does before an eigenvalue computation)."""
+    (Osborne's iteration, as LAPACK's ``gebal`` does before an eigenvalue computation).
+
+    The work is done with the matrices' entries first and the batch last (each entry a contiguous
+    batch), the row sums added in the order of numpy's pairwise ``sum`` along a row
+    (:func:`_pairwise_sum`), the column sums row after row: the scalings of summing each matrix of the
+    batch by itself."""
     if M.ndim == 3 and M.shape[0] > BALANCE_BLOCK:        # in blocks of matrices: smaller temporaries
         blocks = range(0, len(M), BALANCE_BLOCK)
         return np.concatenate([balance(M[i:i + BALANCE_BLOCK], sweeps) for i in blocks])
-    d = np.ones(M.shape[:-1])
-    off = M * (1.0 - np.eye(M.shape[-1]))
+    n = M.shape[-1]
+    Mt = np.moveaxis(M, (-2, -1), (0, 1))                 # (n, n) + batch
+    off = np.multiply(Mt, (1.0 - np.eye(n)).reshape(n, n, *(1,) * (M.ndim - 2)), out=np.empty(Mt.shape))
+    d = np.ones((n, *M.shape[:-2]))
     B = np.empty_like(off)
     for _ in range(sweeps):
-        np.divide(np.multiply(off, d[..., None, :], out=B), d[..., :, None], out=B)
-        row, col = B.sum(axis=-1), B.sum(axis=-2)
+        np.divide(np.multiply(off, d[None], out=B), d[:, None], out=B)
+        row = _pairwise_sum([B[:, j] for j in range(n)])
+        col = B[0].copy()
+        for i in range(1, n):
+            col += B[i]
         d = d * np.sqrt(np.where((row > 0) & (col > 0), row / np.where(col > 0, col, 1.0), 1.0))
-    return d
+    return np.moveaxis(d, 0, -1)
+
+
+def _pairwise_sum(terms: list[np.ndarray]) -> np.ndarray:
+    """The elementwise sum of ``terms`` (non-negative) in the order of numpy's pairwise summation of a
+    contiguous axis of that length (``np.add.reduce``): up to 128 terms, eight running sums combined
+    as a tree, then the rest one by one; more, the two halves (a multiple of 8 first) each so."""
+    n = len(terms)
+    if n > 128:
+        h = n // 2 - (n // 2) % 8
+        return _pairwise_sum(terms[:h]) + _pairwise_sum(terms[h:])
+    if n < 8:
+        res = 0.0 + terms[0]
+        for x in terms[1:]:
+            res = res + x
+        return res
+    r = list(terms[:8])
+    for i in range(8, n - n % 8, 8):
+        r = [r[j] + terms[i + j] for j in range(8)]
+    res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    for x in terms[n - n % 8:]:
+        res = res + x
+    return res
 
 
 def term_rank(pattern: np.ndarray) -> int:

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from pyvalidate.charpoly import (
+    _pairwise_sum,
     _solve,
     balance,
     divide,
@@ -180,6 +181,16 @@ def test_balance_keeps_the_spectrum_and_levels_rows_and_columns():
                                rtol=1e-9)
     off = np.abs(B) * (1 - np.eye(6))
     assert np.max(np.abs(np.log(off.sum(0) / off.sum(1)))) < np.log(1.5)
+
+
+def test_pairwise_sum_adds_in_the_order_of_numpys_sum_along_a_row():
+    """``balance`` sums the rows of entry-first arrays by ``_pairwise_sum``: that is numpy's own order
+    of summing a contiguous row (its claim in the docstring), checked bit for bit on terms spread
+    over 30 orders of magnitude, where any other order of the additions gives other bits."""
+    rng = np.random.default_rng(4)
+    for n in (1, 5, 8, 12, 17, 24, 130):
+        X = np.exp(rng.normal(0.0, 8.0, (200, n)))
+        np.testing.assert_array_equal(_pairwise_sum([X[:, j] for j in range(n)]), X.sum(axis=-1))
 
 
 def test_term_rank_bounds_the_rank():
