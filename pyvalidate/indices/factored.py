@@ -87,17 +87,21 @@ class SpeedPolynomial:
         speeds = fit_speeds(v_lo, v_hi, degree + 1)
         d = balance(np.abs(P0) + v_hi * np.abs(P1) + v_hi**2 * np.abs(P2))    # one scaling per design
         P = _scaled(poly, d)
+        if len(P) == 2:     # (P0 + v P1) + 0.0 (no P2 term) is (P0 + 0.0) + v P1 to the bit, signed zeros too
+            P[0] += 0.0
         (n, _, designs), s = P[0].shape, speeds.size
         coef = np.empty((n + 1, designs, s))
         step = max(1, HESSENBERG_BLOCK // s)
         buf = np.empty(n * n * min(step, designs) * s)
+        v = speeds[:, None]
         for i in range(0, designs, step):                 # in blocks of designs: the arrays stay smaller
             k = min(step, designs - i)
-            A = buf[:n * n * k * s].reshape(n, n, k, s)   # C-contiguous, reused: (n, n, designs, speeds)
-            np.multiply(P[1][:, :, i:i + k, None], speeds, out=A)
-            A += P[0][:, :, i:i + k, None]                # P0 + v P1 (the sum in either order is the same)
-            A += P[2][:, :, i:i + k, None] * speeds**2 if len(P) > 2 else 0.0
-            coef[:, i:i + k] = hessenberg_charpoly(A, overwrite=True)
+            A = buf[:n * n * k * s].reshape(n, n, s, k)   # C-contiguous, reused: (n, n, speeds, designs)
+            np.multiply(P[1][:, :, None, i:i + k], v, out=A)
+            A += P[0][:, :, None, i:i + k]                # P0 + v P1 (the sum in either order is the same)
+            if len(P) > 2:
+                A += P[2][:, :, None, i:i + k] * v**2
+            coef[:, i:i + k] = hessenberg_charpoly(A, overwrite=True).transpose(0, 2, 1)
         return cls(speeds, bary_weights(speeds), coef, d)
 
     def direct(self, poly: tuple[np.ndarray, np.ndarray, np.ndarray], v: float) -> np.ndarray:
