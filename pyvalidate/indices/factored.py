@@ -85,8 +85,13 @@ class SpeedPolynomial:
         if degree > MAX_SPEED_DEGREE:
             return None
         speeds = fit_speeds(v_lo, v_hi, degree + 1)
-        d = balance(np.abs(P0) + v_hi * np.abs(P1) + v_hi**2 * np.abs(P2))    # one scaling per design
-        P = _scaled(poly, d)
+        terms = poly if P2.any() else poly[:2]            # a zero P2 adds +0 to the sums of |P|
+        M = np.abs(P0)
+        M += v_hi * np.abs(P1)
+        if len(terms) > 2:
+            M += v_hi**2 * np.abs(P2)
+        d = balance(M)                                    # one scaling per design
+        P = _scaled(terms, d)
         if len(P) == 2:     # (P0 + v P1) + 0.0 (no P2 term) is (P0 + 0.0) + v P1 to the bit, signed zeros too
             P[0] += 0.0
         (n, _, designs), s = P[0].shape, speeds.size
@@ -133,13 +138,13 @@ class SpeedPolynomial:
         return np.einsum("cdj,dsj->cds", coef, L)
 
 
-def _scaled(poly: tuple[np.ndarray, np.ndarray, np.ndarray], d: np.ndarray) -> list[np.ndarray]:
-    """``D^-1 P D`` of each nonzero term of the speed polynomial (``P2`` is left out where it is zero),
-    transposed to ``(n, n, designs)`` and C-contiguous: the designs' axis is each entry's batch."""
+def _scaled(terms: tuple[np.ndarray, ...], d: np.ndarray) -> list[np.ndarray]:
+    """``D^-1 P D`` of each term ``P`` (``(designs, n, n)``) of the speed polynomial, transposed to
+    ``(n, n, designs)`` and C-contiguous: the designs' axis is each entry's batch."""
     n, designs = d.shape[1], d.shape[0]
     scale = (d[:, None, :] / d[:, :, None]).transpose(1, 2, 0)
     out = []
-    for X in poly if poly[2].any() else poly[:2]:
+    for X in terms:
         out.append(np.multiply(X.transpose(1, 2, 0), scale, out=np.empty((n, n, designs))))
     return out
 
