@@ -56,18 +56,50 @@ def _polymul(a: list[np.ndarray], b: list[np.ndarray]) -> list[np.ndarray]:
 def balance(M: np.ndarray, sweeps: int = 5) -> np.ndarray:
     """Diagonal scalings ``d`` (``batch + (n,)``) that balance the non-negative matrices ``M``
     (``batch + (n, n)``): in ``D^-1 M D`` every row's off-diagonal sum is close to its column's
-    (Osborne's iteration, as LAPACK's ``gebal`` does before an eigenvalue computation)."""
+    (Osborne's iteration, as LAPACK's ``gebal`` does before an eigenvalue computation).
+
+    The work is done with the matrices' entries first and the batch last (each entry a contiguous
+    batch), the row sums added in the order of numpy's pairwise ``sum`` along a row
+    (:func:`_pairwise_sum`), the column sums row after row: the scalings of summing each matrix of the
+    batch by itself."""
     if M.ndim == 3 and M.shape[0] > BALANCE_BLOCK:        # in blocks of matrices: smaller temporaries
         blocks = range(0, len(M), BALANCE_BLOCK)
         return np.concatenate([balance(M[i:i + BALANCE_BLOCK], sweeps) for i in blocks])
-    d = np.ones(M.shape[:-1])
-    off = M * (1.0 - np.eye(M.shape[-1]))
+    n = M.shape[-1]
+    Mt = np.moveaxis(M, (-2, -1), (0, 1))                 # (n, n) + batch
+    off = np.multiply(Mt, (1.0 - np.eye(n)).reshape(n, n, *(1,) * (M.ndim - 2)), out=np.empty(Mt.shape))
+    d = np.ones((n, *M.shape[:-2]))
     B = np.empty_like(off)
     for _ in range(sweeps):
-        np.divide(np.multiply(off, d[..., None, :], out=B), d[..., :, None], out=B)
-        row, col = B.sum(axis=-1), B.sum(axis=-2)
+        np.divide(np.multiply(off, d[None], out=B), d[:, None], out=B)
+        row = _pairwise_sum([B[:, j] for j in range(n)])
+        col = B[0].copy()
+        for i in range(1, n):
+            col += B[i]
         d = d * np.sqrt(np.where((row > 0) & (col > 0), row / np.where(col > 0, col, 1.0), 1.0))
-    return d
+    return np.moveaxis(d, 0, -1)
+
+
+def _pairwise_sum(terms: list[np.ndarray]) -> np.ndarray:
+    """The elementwise sum of ``terms`` (non-negative) in the order of numpy's pairwise summation of a
+    contiguous axis of that length (``np.add.reduce``): up to 128 terms, eight running sums combined
+    as a tree, then the rest one by one; more, the two halves (a multiple of 8 first) each so."""
+    n = len(terms)
+    if n > 128:
+        h = n // 2 - (n // 2) % 8
+        return _pairwise_sum(terms[:h]) + _pairwise_sum(terms[h:])
+    if n < 8:
+        res = 0.0 + terms[0]
+        for x in terms[1:]:
+            res = res + x
+        return res
+    r = list(terms[:8])
+    for i in range(8, n - n % 8, 8):
+        r = [r[j] + terms[i + j] for j in range(8)]
+    res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    for x in terms[n - n % 8:]:
+        res = res + x
+    return res
 
 
 def term_rank(pattern: np.ndarray) -> int:
@@ -97,6 +129,7 @@ def hessenberg_charpoly(A: np.ndarray, overwrite: bool = False) -> np.ndarray:
     n, batch = A.shape[0], A.shape[2:]
     H = (A if overwrite and A.flags.c_contiguous and A.dtype == float else np.array(A, dtype=float, order="C")
          ).reshape(n, n, -1)
+    tmp = np.empty((n, H.shape[2]))
     for k in range(n - 2):
         x = H[k + 1:, k]
         alpha = -np.copysign(np.sqrt((x * x).sum(axis=0)), x[0])
@@ -104,9 +137,16 @@ def hessenberg_charpoly(A: np.ndarray, overwrite: bool = False) -> np.ndarray:
         u[0] -= alpha
         uu = (u * u).sum(axis=0)
         bu = u * np.where(uu > 0, 2.0 / np.where(uu > 0, uu, 1.0), 0.0)
-        # the reflection from the left; columns left of k are never read again (below the subdiagonal)
-        H[k + 1:, k:] -= bu[:, None] * np.einsum("ib,ijb->jb", u, H[k + 1:, k:])[None]
-        H[:, k + 1:] -= np.einsum("ijb,jb->ib", H[:, k + 1:], u)[:, None] * bu[None]
+        # the reflection from the left, a row at a time (the temporaries stay small); of column k only
+        # the subdiagonal entry is read again (the rest is below the subdiagonal), so only it is updated
+        E = np.einsum("ib,ijb->jb", u, H[k + 1:, k:])
+        t = tmp[:n - k]
+        H[k + 1, k:] -= np.multiply(bu[0], E, out=t)
+        for i in range(1, n - k - 1):
+            H[k + 1 + i, k + 1:] -= np.multiply(bu[i], E[1:], out=t[1:])
+        F = np.einsum("ijb,jb->ib", H[:, k + 1:], u)          # and from the right, a column at a time
+        for j in range(n - k - 1):
+            H[:, k + 1 + j] -= np.multiply(F, bu[j], out=tmp)
     P = [np.ones((1, H.shape[2]))]                   # det(x I - H[:k, :k]), k = 0 .. n
     for k in range(n):
         new = np.zeros((k + 2, H.shape[2]))
@@ -246,7 +286,10 @@ def factor(c: np.ndarray, q: np.ndarray, maxiter: int = 8, rtol: float = 1e-9
         d = _newton_step(cc, qq)
         qq = qq + d
         stop = np.max(np.abs(d), axis=0) < rtol * np.max(np.abs(qq), axis=0)
-        q2[:, idx], done[idx] = qq, stop
+        if whole:                               # no scatter while every problem is still running
+            q2, done = qq, stop
+        else:
+            q2[:, idx], done[idx] = qq, stop
         idx = idx[~stop]
         if idx.size == 0:
             break
@@ -261,8 +304,11 @@ def _newton_step(c: np.ndarray, q: np.ndarray) -> np.ndarray:
     D, R = divide(c, q)
     P = divide(D, q)[1] if D.shape[0] > m else np.concatenate([np.zeros((m - D.shape[0], *D.shape[1:])), D])
     cols = [P]                                  # x^j D mod Q, j = 0 .. m - 1
-    for _ in range(1, m):
-        P = np.concatenate([P[1:], np.zeros((1, *P.shape[1:]))]) - P[0] * q
+    for _ in range(1, m):                       # x P mod Q: P shifted up (a zero last) minus P[0] q
+        t = np.multiply(P[0], q, out=np.empty(q.shape))
+        np.subtract(P[1:], t[:-1], out=t[:-1])
+        np.subtract(0.0, t[-1], out=t[-1])
+        P = t
         cols.append(P)
     M = [[cols[m - 1 - j][i] for j in range(m)] for i in range(m)]
     return np.stack(_solve(M, [R[i] for i in range(m)]))

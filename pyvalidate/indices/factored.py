@@ -85,15 +85,28 @@ class SpeedPolynomial:
         if degree > MAX_SPEED_DEGREE:
             return None
         speeds = fit_speeds(v_lo, v_hi, degree + 1)
-        d = balance(np.abs(P0) + v_hi * np.abs(P1) + v_hi**2 * np.abs(P2))    # one scaling per design
-        scale = d[:, None, :] / d[:, :, None]
-        P = [np.moveaxis(X * scale, 0, -1)[..., None] for X in (P0, P1, P2)]    # (n, n, designs, 1)
-        coef = np.empty((P0.shape[-1] + 1, P0.shape[0], speeds.size))
-        step = max(1, HESSENBERG_BLOCK // speeds.size)
-        for i in range(0, P0.shape[0], step):             # in blocks of designs: the arrays stay smaller
-            Pi = [X[:, :, i:i + step] for X in P]
-            A = Pi[0] + Pi[1] * speeds + (Pi[2] * speeds**2 if P2.any() else 0.0)   # (n, n, designs, speeds)
-            coef[:, i:i + step] = hessenberg_charpoly(A, overwrite=True)
+        terms = poly if P2.any() else poly[:2]            # a zero P2 adds +0 to the sums of |P|
+        M = np.abs(P0)
+        M += v_hi * np.abs(P1)
+        if len(terms) > 2:
+            M += v_hi**2 * np.abs(P2)
+        d = balance(M)                                    # one scaling per design
+        P = _scaled(terms, d)
+        if len(P) == 2:     # (P0 + v P1) + 0.0 (no P2 term) is (P0 + 0.0) + v P1 to the bit, signed zeros too
+            P[0] += 0.0
+        (n, _, designs), s = P[0].shape, speeds.size
+        coef = np.empty((n + 1, designs, s))
+        step = max(1, HESSENBERG_BLOCK // s)
+        buf = np.empty(n * n * min(step, designs) * s)
+        v = speeds[:, None]
+        for i in range(0, designs, step):                 # in blocks of designs: the arrays stay smaller
+            k = min(step, designs - i)
+            A = buf[:n * n * k * s].reshape(n, n, s, k)   # C-contiguous, reused: (n, n, speeds, designs)
+            np.multiply(P[1][:, :, None, i:i + k], v, out=A)
+            A += P[0][:, :, None, i:i + k]                # P0 + v P1 (the sum in either order is the same)
+            if len(P) > 2:
+                A += P[2][:, :, None, i:i + k] * v**2
+            coef[:, i:i + k] = hessenberg_charpoly(A, overwrite=True).transpose(0, 2, 1)
         return cls(speeds, bary_weights(speeds), coef, d)
 
     def direct(self, poly: tuple[np.ndarray, np.ndarray, np.ndarray], v: float) -> np.ndarray:
@@ -101,8 +114,9 @@ class SpeedPolynomial:
         :meth:`fit`, the same balancing), not interpolated: ``(n + 1, designs)``."""
         assert self.scaling is not None
         d = self.scaling
-        A = (poly[0] + v * poly[1] + v**2 * poly[2]) * (d[:, None, :] / d[:, :, None])
-        return hessenberg_charpoly(np.moveaxis(A, 0, -1).copy(), overwrite=True)
+        A = (poly[0] + v * poly[1] + v**2 * poly[2]).transpose(1, 2, 0)
+        A = np.multiply(A, (d[:, None, :] / d[:, :, None]).transpose(1, 2, 0), out=np.empty(A.shape))
+        return hessenberg_charpoly(A, overwrite=True)
 
     @classmethod
     def sample(cls, characteristic: Callable[[ParameterSet, np.ndarray], np.ndarray], params: ParameterSet,
@@ -122,6 +136,17 @@ class SpeedPolynomial:
         if v.ndim == 1:                                 # one matrix product (BLAS): 4x the einsum's speed
             return (coef.reshape(-1, coef.shape[-1]) @ L.T).reshape(*coef.shape[:2], L.shape[0])
         return np.einsum("cdj,dsj->cds", coef, L)
+
+
+def _scaled(terms: tuple[np.ndarray, ...], d: np.ndarray) -> list[np.ndarray]:
+    """``D^-1 P D`` of each term ``P`` (``(designs, n, n)``) of the speed polynomial, transposed to
+    ``(n, n, designs)`` and C-contiguous: the designs' axis is each entry's batch."""
+    n, designs = d.shape[1], d.shape[0]
+    scale = (d[:, None, :] / d[:, :, None]).transpose(1, 2, 0)
+    out = []
+    for X in terms:
+        out.append(np.multiply(X.transpose(1, 2, 0), scale, out=np.empty((n, n, designs))))
+    return out
 
 
 def clusters(c: np.ndarray, seed: Factors, rho: np.ndarray) -> tuple[Factors, np.ndarray]:
@@ -173,7 +198,7 @@ def follow(c: np.ndarray, V: np.ndarray, start: Factors, rho: np.ndarray) -> tup
         elif j == 1:     # the lags near their rate
             seed = (out[0][0], out[1][0], np.stack([-2.0 * rho[1], rho[1] * rho[1]]))
         else:
-            seed = tuple(_extrapolate(x, V, j) for x in out)
+            seed = _extrapolate(out, V, j)
         got, ok_j = clusters(c[j], seed, rho[j])
         for x, g in zip(out, got, strict=True):
             x[j] = g
@@ -181,12 +206,13 @@ def follow(c: np.ndarray, V: np.ndarray, start: Factors, rho: np.ndarray) -> tup
     return tuple(np.moveaxis(x, 0, -1) for x in out), ok
 
 
-def _extrapolate(x: np.ndarray, V: np.ndarray, j: int) -> np.ndarray:
-    """The value at ``V[j]`` of the polynomial through ``x[i]`` at the (up to three) previous nodes."""
+def _extrapolate(out: Factors, V: np.ndarray, j: int) -> Factors:
+    """For each ``x`` of ``out``, the value at ``V[j]`` of the polynomial through ``x[i]`` at the (up to
+    three) previous nodes."""
     k = min(j, 3)
     nodes = V[j - k:j]
     L = lagrange(nodes, bary_weights(nodes), np.array([V[j]]))[0]
-    return sum(w * x[j - k + i] for i, w in enumerate(L))
+    return tuple(sum(w * x[j - k + i] for i, w in enumerate(L)) for x in out)     # type: ignore[return-value]
 
 
 def lag_seed(v: np.ndarray, inv_sigma: np.ndarray) -> np.ndarray:
