@@ -60,7 +60,7 @@ def balance(M: np.ndarray, sweeps: int = 5) -> np.ndarray:
 
     The work is done with the matrices' entries first and the batch last (each entry a contiguous
     batch), the row sums added in the order of numpy's pairwise ``sum`` along a row
-    (:func:`_pairwise_sum`), the column sums row after row: the scalings of summing each matrix of the
+    (:func:`pairwise_sum`), the column sums row after row: the scalings of summing each matrix of the
     batch by itself."""
     if M.ndim == 3 and M.shape[0] > BALANCE_BLOCK:        # in blocks of matrices: smaller temporaries
         blocks = range(0, len(M), BALANCE_BLOCK)
@@ -72,7 +72,7 @@ def balance(M: np.ndarray, sweeps: int = 5) -> np.ndarray:
     B = np.empty_like(off)
     for _ in range(sweeps):
         np.divide(np.multiply(off, d[None], out=B), d[:, None], out=B)
-        row = _pairwise_sum([B[:, j] for j in range(n)])
+        row = pairwise_sum([B[:, j] for j in range(n)])
         col = B[0].copy()
         for i in range(1, n):
             col += B[i]
@@ -80,25 +80,25 @@ def balance(M: np.ndarray, sweeps: int = 5) -> np.ndarray:
     return np.moveaxis(d, 0, -1)
 
 
-def _pairwise_sum(terms: list[np.ndarray]) -> np.ndarray:
-    """The elementwise sum of ``terms`` (non-negative) in the order of numpy's pairwise summation of a
+def pairwise_sum(terms: list[np.ndarray]) -> np.ndarray:
+    """The elementwise sum of ``terms`` in the order of numpy's pairwise summation of a
     contiguous axis of that length (``np.add.reduce``): up to 128 terms, eight running sums combined
     as a tree, then the rest one by one; more, the two halves (a multiple of 8 first) each so."""
     n = len(terms)
     if n > 128:
         h = n // 2 - (n // 2) % 8
-        return _pairwise_sum(terms[:h]) + _pairwise_sum(terms[h:])
+        return pairwise_sum(terms[:h]) + pairwise_sum(terms[h:])
     if n < 8:
-        res = 0.0 + terms[0]
+        res = 0.0 + terms[0]                              # a fresh array: the rest is added in place
         for x in terms[1:]:
-            res = res + x
+            res += x
         return res
     r = list(terms[:8])
     for i in range(8, n - n % 8, 8):
         r = [r[j] + terms[i + j] for j in range(8)]
     res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
     for x in terms[n - n % 8:]:
-        res = res + x
+        res += x
     return res
 
 

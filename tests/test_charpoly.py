@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from pyvalidate.charpoly import (
-    _pairwise_sum,
     _solve,
     balance,
     divide,
@@ -15,6 +14,7 @@ from pyvalidate.charpoly import (
     factor_pair,
     hessenberg_charpoly,
     monic_from_roots,
+    pairwise_sum,
     quadratic_matrix_det,
     quartic_factors,
     term_rank,
@@ -184,13 +184,14 @@ def test_balance_keeps_the_spectrum_and_levels_rows_and_columns():
 
 
 def test_pairwise_sum_adds_in_the_order_of_numpys_sum_along_a_row():
-    """``balance`` sums the rows of entry-first arrays by ``_pairwise_sum``: that is numpy's own order
+    """``balance`` sums the rows of entry-first arrays, and the fast scan its barycentric weights over
+    the nodes (``pieces.Pieces._block_at``), by ``pairwise_sum``: that is numpy's own order
     of summing a contiguous row (its claim in the docstring), checked bit for bit on terms spread
     over 30 orders of magnitude, where any other order of the additions gives other bits."""
     rng = np.random.default_rng(4)
     for n in (1, 5, 8, 12, 17, 24, 130):
         X = np.exp(rng.normal(0.0, 8.0, (200, n)))
-        np.testing.assert_array_equal(_pairwise_sum([X[:, j] for j in range(n)]), X.sum(axis=-1))
+        np.testing.assert_array_equal(pairwise_sum([X[:, j] for j in range(n)]), X.sum(axis=-1))
 
 
 def test_term_rank_bounds_the_rank():

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..charpoly import pairwise_sum
 from .interpolation import (
     BLOCK,
     bary_weights,
@@ -115,7 +116,7 @@ class Pieces:
         dist = sv.reshape(1, -1) - basis.nodes[:, None]
         with np.errstate(divide="ignore", invalid="ignore"):
             c = basis.weights[:, None] / dist
-        s = node_sum(c)
+        s = pairwise_sum(list(c))
         at = np.nonzero(~np.isfinite(s))[0]
         if at.size:                                   # at a node (the centre of every whole piece): its value
             c[:, at] = dist[:, at] == 0
@@ -151,26 +152,6 @@ class Pieces:
             for k, x in part.items():
                 out.setdefault(k, np.empty((idx.size, *x.shape[1:])))[i:i + step] = x
         return out
-
-
-def node_sum(c: np.ndarray) -> np.ndarray:
-    """The sum over the first axis of ``c`` (``nodes x points``) in the order of numpy's pairwise sum
-    along a contiguous axis of that length (up to 128: eight partial sums, then the rest in turn), so
-    that it has the bits of ``c.T.sum(axis=-1)``."""
-    q = c.shape[0]
-    if q < 8:
-        s = c[0] + c[1]
-        for j in range(2, q):
-            s += c[j]
-        return s
-    r = [c[j] for j in range(8)]
-    tail = q - q % 8
-    for i in range(8, tail, 8):
-        r = [r[j] + c[i + j] for j in range(8)]
-    s = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
-    for i in range(tail, q):
-        s += c[i]
-    return s
 
 
 def sample_fresh(pieces: Pieces, truth: Truth, basis: Basis, modes: list[str]) -> np.ndarray:
