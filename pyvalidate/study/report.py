@@ -28,6 +28,15 @@ from .tables import FIGURE_DIR, write_text
 EIG_POINTS = 401
 
 
+#: The figures of each model, in the order of ``run.json``'s file list.
+FIGURE_KINDS = ("variance", "correlation", "eig")
+
+
+def figure_name(kind: str, m: str) -> str:
+    """The file of figure ``kind`` (one of :data:`FIGURE_KINDS`) of model ``m``, relative to the study."""
+    return f"{FIGURE_DIR}/{kind}-{m}.png"
+
+
 def draw_figures(out: Path, sens: dict[str, Any], corr: dict[str, Any], v_max: float = 10.0,
                  workers: int = 1) -> list[str]:
     """Variance-share bars, correlation circles and reference eigenvalue plots for every model.
@@ -54,22 +63,22 @@ def study_figure_calls(out: Path, m: str, md: dict[str, Any], corr: dict[str, An
     ``sensitivity.json``, ``corr``: of ``correlation.json``), as ``(name, function, arguments)`` to call;
     each function returns the names of the files it wrote (relative to ``out``)."""
     (out / FIGURE_DIR).mkdir(exist_ok=True)
-    return [(f"{FIGURE_DIR}/variance-{m}.png", _variance_figure, (out, m, md, params)),
-            (f"{FIGURE_DIR}/correlation-{m}.png", _correlation_figure, (out, m, corr, params))]
+    return [(figure_name("variance", m), _variance_figure, (out, m, md, params)),
+            (figure_name("correlation", m), _correlation_figure, (out, m, corr, params))]
 
 
 def eig_figure_calls(out: Path, models: list[str], v_max: float) -> list[tuple[str, Any, tuple[Any, ...]]]:
     """The reference-bicycle eigenvalue figures of ``models`` (those the engine has), as
     :func:`study_figure_calls`; they need none of the study's results."""
     (out / FIGURE_DIR).mkdir(exist_ok=True)
-    return [(f"{FIGURE_DIR}/eig-{m}.png", _eig_figure, (out, m, v_max)) for m in models if m in MODELS]
+    return [(figure_name("eig", m), _eig_figure, (out, m, v_max)) for m in models if m in MODELS]
 
 
 def _variance_figure(out: Path, m: str, md: dict[str, Any], params: list[str]) -> list[str]:
     from .. import plots  # matplotlib: loaded when figures are drawn
     from . import figures
 
-    name = f"{FIGURE_DIR}/variance-{m}.png"
+    name = figure_name("variance", m)
     plots.save(figures.variance_shares(md["indices"], params, title=f"{m}: variance decomposition "
                                      "(n/a: not applicable, *: partial)"), str(out / name))
     return [name]
@@ -79,7 +88,7 @@ def _correlation_figure(out: Path, m: str, corr: dict[str, Any], params: list[st
     from .. import plots
     from . import figures
 
-    name = f"{FIGURE_DIR}/correlation-{m}.png"
+    name = figure_name("correlation", m)
     plots.save(figures.correlation_circles(corr, params,
                                            title=f"{m}: Pearson correlation (area ~ |rho|, red > 0)"),
                str(out / name))
@@ -89,7 +98,7 @@ def _correlation_figure(out: Path, m: str, corr: dict[str, Any], params: list[st
 def _eig_figure(out: Path, m: str, v_max: float) -> list[str]:
     from .. import plots
 
-    name = f"{FIGURE_DIR}/eig-{m}.png"
+    name = figure_name("eig", m)
     model = MODELS[m]
     speeds = np.linspace(float(getattr(model, "v_min", 0.0)), v_max, EIG_POINTS)
     sw = sweep(model, ParameterSet.benchmark(), speeds)
@@ -215,7 +224,7 @@ def _model_section(out: Path, m: str, md: dict[str, Any], cm: dict[str, Any], se
              "(docs/modes.md).</p>"]
     for fig, alt in (("eig", "eigenvalues of the reference bicycle"), ("variance", "variance shares"),
                      ("correlation", "correlation circles")):
-        src = f"{FIGURE_DIR}/{fig}-{m}.png"
+        src = figure_name(fig, m)
         if (out / src).is_file():
             parts.append(f"<figure><img src='{html.escape(src)}' alt='{alt}, {html.escape(m)}'></figure>")
     head = "".join(f"<th>{html.escape(p)}</th>" for p in params)

@@ -54,7 +54,6 @@ from .results import (
     write_chunk,
     write_record,
 )
-from .tables import FIGURE_DIR
 
 
 def evaluate_chunk(model: str, names: tuple[str, ...], rows: np.ndarray, v_max: float,
@@ -400,8 +399,8 @@ def write_outputs(res: StudyResults, figures: bool = True, t_start: float | None
     if side is not None:
         done = side.results(side_keys)
         if figures:
-            files += [n for m in res.models for key in ((str(out), f"{FIGURE_DIR}/{kind}-{m}.png")
-                                                        for kind in ("variance", "correlation", "eig"))
+            files += [n for m in res.models for key in ((str(out), report.figure_name(kind, m))
+                                                        for kind in report.FIGURE_KINDS)
                       if key in done for n in done[key]]
     elif figures:
         files += report.draw_figures(out, sens, corr, v_max=res.config.v_max, workers=figure_workers)
